@@ -1,0 +1,265 @@
+"""Repeated train/test evaluation of a model on windows: accuracy, confusion, subsets, PCA sweep."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from sklearn.base import BaseEstimator, clone
+from sklearn.metrics import confusion_matrix
+
+from feeler.errors import DataError, ParameterError
+from feeler.evaluation.parallel import run_tasks
+from feeler.evaluation.splits import make_splitter
+from feeler.signals import WindowSet
+
+__all__ = ["EvaluationResult", "PCASweep", "evaluate", "pca_sweep", "seeded"]
+
+
+def seeded(estimator: BaseEstimator, random_state: int) -> BaseEstimator:
+    """A clone of ``estimator`` with every ``random_state`` parameter set to ``random_state``."""
+    est = clone(estimator)
+    keys = [k for k in est.get_params(deep=True) if k == "random_state" or k.endswith("__random_state")]
+    return est.set_params(**{k: int(random_state) for k in keys})
+
+
+@dataclass
+class EvaluationResult:
+    """Accuracy over repeated splits, the pooled confusion matrix and subset accuracies.
+
+    Attributes
+    ----------
+    protocol : str
+        ``paper`` (random split of windows) or ``runs`` (split of runs).
+    classes : list of str
+    accuracies : ndarray, shape (n_splits,)
+        Test accuracy of each split.
+    confusion : ndarray, shape (n_classes, n_classes)
+        Test counts pooled over splits; rows true, columns predicted, in ``classes`` order.
+    train_accuracies : ndarray, shape (n_splits,)
+    subsets : dict
+        ``name -> (n_splits,)`` accuracies on test windows whose true class is in the subset,
+        for the model trained on all classes (the paper's outdoor-only row).
+    """
+
+    protocol: str
+    window_s: float
+    classes: list[str]
+    accuracies: np.ndarray
+    confusion: np.ndarray
+    train_accuracies: np.ndarray
+    n_windows: int
+    n_runs: int
+    subsets: dict[str, np.ndarray] = field(default_factory=dict)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def accuracy_mean(self) -> float:
+        return float(np.mean(self.accuracies))
+
+    @property
+    def accuracy_std(self) -> float:
+        return float(np.std(self.accuracies))
+
+    def confusion_percent(self) -> np.ndarray:
+        """Confusion matrix with each row in percent of that class's test windows."""
+        totals = self.confusion.sum(axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(totals > 0, 100.0 * self.confusion / np.maximum(totals, 1), np.nan)
+
+    def per_class_percent(self) -> dict[str, float]:
+        """Success rate of each class in percent (the confusion diagonal)."""
+        d = np.diag(self.confusion_percent())
+        return {c: float(v) for c, v in zip(self.classes, d, strict=True)}
+
+    def sorted_by_success(self) -> tuple[list[str], np.ndarray]:
+        """Classes and percent confusion matrix, rows and columns sorted by success (Fig. 4)."""
+        pct = self.confusion_percent()
+        order = np.argsort(-np.nan_to_num(np.diag(pct), nan=-1.0), kind="stable")
+        return [self.classes[i] for i in order], pct[np.ix_(order, order)]
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary (the ``feeler evaluate --json`` contract)."""
+        pct = self.confusion_percent()
+        return {
+            "protocol": self.protocol,
+            "window_s": self.window_s,
+            "accuracy_mean": self.accuracy_mean,
+            "accuracy_std": self.accuracy_std,
+            "accuracies": self.accuracies.tolist(),
+            "train_accuracy_mean": float(np.mean(self.train_accuracies)),
+            "classes": list(self.classes),
+            "confusion_percent": np.round(np.nan_to_num(pct, nan=0.0), 4).tolist(),
+            "confusion_counts": self.confusion.astype(int).tolist(),
+            "per_class_percent": self.per_class_percent(),
+            "subsets": {
+                k: {"accuracy_mean": float(np.nanmean(v)), "accuracy_std": float(np.nanstd(v))}
+                for k, v in self.subsets.items()
+            },
+            "n_splits": len(self.accuracies),
+            "n_windows": self.n_windows,
+            "n_runs": self.n_runs,
+            **self.info,
+        }
+
+
+def _fit_score(
+    estimator: BaseEstimator,
+    X: np.ndarray,
+    y: np.ndarray,
+    train: np.ndarray,
+    test: np.ndarray,
+    random_state: int,
+    classes: list[str],
+    subsets: Mapping[str, Sequence[str]],
+) -> dict[str, Any]:
+    est = seeded(estimator, random_state).fit(X[train], y[train])
+    pred = est.predict(X[test])
+    train_acc = float(np.mean(est.predict(X[train]) == y[train]))
+    correct = pred == y[test]
+    sub = {}
+    for name, members in subsets.items():
+        m = np.isin(y[test], list(members))
+        sub[name] = float(correct[m].mean()) if m.any() else np.nan
+    return {
+        "accuracy": float(correct.mean()),
+        "train_accuracy": train_acc,
+        "confusion": confusion_matrix(y[test], pred, labels=classes),
+        "subsets": sub,
+    }
+
+
+def _splits(windows: WindowSet, protocol: str, n_splits: int, test_size: float, seed: int):
+    splitter = make_splitter(protocol, n_splits=n_splits, test_size=test_size, random_state=seed)
+    out = []
+    groups = windows.groups if protocol == "runs" else None
+    for train, test in splitter.split(windows.X, windows.y, groups):
+        if len(test) == 0 or len(np.unique(windows.y[train])) < 2:
+            raise DataError(
+                f"protocol {protocol!r} produced an unusable split ({len(train)} train, "
+                f"{len(test)} test windows); the dataset is too small for it"
+            )
+        out.append((train, test))
+    return out
+
+
+def _split_seeds(seed: int, n: int) -> list[int]:
+    ss = np.random.SeedSequence(seed)
+    return [int(s.generate_state(1)[0]) for s in ss.spawn(n)]
+
+
+def evaluate(
+    windows: WindowSet,
+    estimator: BaseEstimator,
+    *,
+    protocol: str = "runs",
+    n_splits: int = 25,
+    test_size: float = 0.3,
+    seed: int = 0,
+    subsets: Mapping[str, Sequence[str]] | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> EvaluationResult:
+    """Train and test ``estimator`` on ``n_splits`` repeated splits of ``windows``.
+
+    Parameters
+    ----------
+    windows : WindowSet
+    estimator : sklearn estimator
+        Unfitted; cloned for every split with its ``random_state`` parameters derived from
+        ``seed``. Takes windows ``(n, n_channels, n_samples)``.
+    protocol : {'runs', 'paper'}
+        ``runs`` splits whole runs (honest, default); ``paper`` splits windows at random as
+        Giguère & Dudek (ICRA 2009) did.
+    n_splits : int
+        Repeats (the paper: 25).
+    test_size : float
+        Fraction held out (the paper: 0.3).
+    seed : int
+        Seeds the splits and the models: same seed, same numbers.
+    subsets : mapping, optional
+        Named class subsets to score separately, e.g. ``{"outdoor": [...]}``.
+    progress : callable, optional
+        Called with 1 after each split.
+
+    Splits run in parallel through joblib (see :func:`feeler.evaluation.compute_backend`).
+    """
+    subsets = dict(subsets or {})
+    classes = windows.classes
+    for name, members in subsets.items():
+        unknown = sorted(set(members) - set(classes))
+        if unknown:
+            raise ParameterError(f"subset {name!r} names classes not in the data: {unknown}")
+    splits = _splits(windows, protocol, n_splits, test_size, seed)
+    seeds = _split_seeds(seed, len(splits))
+    tasks = [
+        (estimator, windows.X, windows.y, tr, te, s, classes, subsets)
+        for (tr, te), s in zip(splits, seeds, strict=True)
+    ]
+    results = run_tasks(_fit_score, tasks, progress=progress)
+    return EvaluationResult(
+        protocol=protocol,
+        window_s=windows.window_s,
+        classes=classes,
+        accuracies=np.array([r["accuracy"] for r in results]),
+        confusion=np.sum([r["confusion"] for r in results], axis=0),
+        train_accuracies=np.array([r["train_accuracy"] for r in results]),
+        n_windows=len(windows),
+        n_runs=windows.n_runs,
+        subsets={k: np.array([r["subsets"][k] for r in results]) for k in subsets},
+    )
+
+
+@dataclass
+class PCASweep:
+    """Train and test accuracy against the number of principal components kept (Fig. 6)."""
+
+    protocol: str
+    n_components: list[int]
+    train_mean: list[float]
+    train_std: list[float]
+    test_mean: list[float]
+    test_std: list[float]
+
+    def to_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+def pca_sweep(
+    windows: WindowSet,
+    make_estimator: Callable[[int], BaseEstimator],
+    *,
+    n_components: Sequence[int],
+    protocol: str = "runs",
+    n_splits: int = 10,
+    test_size: float = 0.3,
+    seed: int = 0,
+    progress: Callable[[int], None] | None = None,
+) -> PCASweep:
+    """Accuracy against PCA dimensions; ``make_estimator(d)`` builds the model keeping ``d``.
+
+    Every dimension is scored on the same splits. All (dimension, split) pairs run in parallel.
+    """
+    dims = [int(d) for d in n_components]
+    if not dims or min(dims) < 1:
+        raise ParameterError(f"n_components must be positive integers, got {list(n_components)}")
+    splits = _splits(windows, protocol, n_splits, test_size, seed)
+    seeds = _split_seeds(seed, len(splits))
+    classes = windows.classes
+    tasks = [
+        (make_estimator(d), windows.X, windows.y, tr, te, s, classes, {})
+        for d in dims
+        for (tr, te), s in zip(splits, seeds, strict=True)
+    ]
+    res = run_tasks(_fit_score, tasks, progress=progress)
+    test = np.array([r["accuracy"] for r in res]).reshape(len(dims), len(splits))
+    train = np.array([r["train_accuracy"] for r in res]).reshape(len(dims), len(splits))
+    return PCASweep(
+        protocol=protocol,
+        n_components=dims,
+        train_mean=train.mean(1).tolist(),
+        train_std=train.std(1).tolist(),
+        test_mean=test.mean(1).tolist(),
+        test_std=test.std(1).tolist(),
+    )

@@ -1,0 +1,6 @@
+"""Learned models: scikit-learn pipelines over windows, a registry of them, safe persistence."""
+
+from feeler.models.classifiers import MODELS, make_model, paper_mlp, register_model
+from feeler.models.persistence import TrainedModel, load_model, save_model
+
+__all__ = ["MODELS", "TrainedModel", "load_model", "make_model", "paper_mlp", "register_model", "save_model"]

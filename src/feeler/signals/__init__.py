@@ -1,0 +1,48 @@
+"""Recordings, file formats, datasets and windows — the first stage of the pipeline."""
+
+from feeler.signals.dataset import (
+    BOREALTC_IMU_CHANNELS,
+    BOREALTC_PRO_CHANNELS,
+    Dataset,
+    load_borealtc,
+    load_dataset,
+    load_folder,
+)
+from feeler.signals.io import (
+    labels_path,
+    read_csv,
+    read_labels,
+    read_npz,
+    read_recording,
+    read_wav,
+    write_labels,
+    write_npz,
+    write_wav,
+)
+from feeler.signals.recording import LabelSegment, Recording, check_compatible
+from feeler.signals.windows import WindowSet, frame, make_windows, window_length
+
+__all__ = [
+    "BOREALTC_IMU_CHANNELS",
+    "BOREALTC_PRO_CHANNELS",
+    "Dataset",
+    "LabelSegment",
+    "Recording",
+    "WindowSet",
+    "check_compatible",
+    "frame",
+    "labels_path",
+    "load_borealtc",
+    "load_dataset",
+    "load_folder",
+    "make_windows",
+    "read_csv",
+    "read_labels",
+    "read_npz",
+    "read_recording",
+    "read_wav",
+    "window_length",
+    "write_labels",
+    "write_npz",
+    "write_wav",
+]

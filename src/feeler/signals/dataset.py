@@ -1,0 +1,285 @@
+"""Datasets: many labelled recordings read from a folder.
+
+Two layouts are understood:
+
+``folder``
+    ``<root>/<label>/<run>.<wav|csv|npz>`` — one sub-folder per terrain, one file per run.
+    A file with a ``<run>.labels.csv`` sidecar is labelled by its segments instead.
+``borealtc``
+    The BorealTC layout (LaRocque et al., IROS 2024): ``<root>/<LABEL>/imu_XX.csv`` (100 Hz,
+    ``wx,wy,wz,ax,ay,az``) beside ``pro_XX.csv`` (about 6.5 Hz, ``curL,curR,velL,velR``). The
+    slower wheel-service channels are linearly interpolated onto the IMU clock.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import re
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from feeler.errors import DataError, ParameterError
+from feeler.signals.io import SUFFIXES, read_csv, read_recording
+from feeler.signals.recording import Recording, check_compatible
+
+__all__ = [
+    "BOREALTC_IMU_CHANNELS",
+    "BOREALTC_PRO_CHANNELS",
+    "Dataset",
+    "load_borealtc",
+    "load_dataset",
+    "load_folder",
+]
+
+logger = logging.getLogger(__name__)
+
+BOREALTC_IMU_CHANNELS = ("wx", "wy", "wz", "ax", "ay", "az")
+BOREALTC_PRO_CHANNELS = ("curL", "curR", "velL", "velR")
+_IMU_RE = re.compile(r"imu_(\w+)\.csv$")
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """A collection of recordings that share a rate and channels.
+
+    Attributes
+    ----------
+    recordings : tuple of Recording
+    root : str
+        Where the dataset was read from.
+    """
+
+    recordings: tuple[Recording, ...]
+    root: str = "<memory>"
+
+    def __post_init__(self) -> None:
+        recs = tuple(self.recordings)
+        if not recs:
+            raise DataError(f"{self.root}: dataset holds no recordings")
+        check_compatible(recs)
+        ids = [r.run_id for r in recs]
+        if len(set(ids)) != len(ids):
+            dup = sorted({i for i in ids if ids.count(i) > 1})
+            raise DataError(f"{self.root}: run ids must be unique, repeated: {dup[:5]}")
+        object.__setattr__(self, "recordings", recs)
+
+    def __iter__(self) -> Iterator[Recording]:
+        return iter(self.recordings)
+
+    def __len__(self) -> int:
+        return len(self.recordings)
+
+    @property
+    def rate_hz(self) -> float:
+        return self.recordings[0].rate_hz
+
+    @property
+    def channels(self) -> tuple[str, ...]:
+        return self.recordings[0].channels
+
+    @property
+    def classes(self) -> list[str]:
+        """All labels, sorted."""
+        return sorted({lab for r in self.recordings for lab in r.labels})
+
+    def seconds_per_class(self) -> dict[str, float]:
+        """Labelled seconds of each class."""
+        out: dict[str, float] = {c: 0.0 for c in self.classes}
+        for r in self.recordings:
+            for s in r.segments:
+                out[s.label] += min(s.end_s, r.duration_s) - s.start_s
+        return out
+
+    def runs_per_class(self) -> dict[str, int]:
+        """Number of runs that contain each class."""
+        out: dict[str, int] = {c: 0 for c in self.classes}
+        for r in self.recordings:
+            for lab in r.labels:
+                out[lab] += 1
+        return out
+
+    def select(self, channels: Sequence[str] | None) -> Dataset:
+        """Keep only ``channels`` in every recording."""
+        if channels is None:
+            return self
+        return Dataset(tuple(r.select(channels) for r in self.recordings), self.root)
+
+    def summary(self) -> dict:
+        """Classes, runs, seconds, rate and channels, as a JSON-ready dict."""
+        secs = self.seconds_per_class()
+        runs = self.runs_per_class()
+        return {
+            "root": self.root,
+            "rate_hz": self.rate_hz,
+            "channels": list(self.channels),
+            "n_runs": len(self.recordings),
+            "total_s": round(sum(r.duration_s for r in self.recordings), 3),
+            "classes": {c: {"runs": runs[c], "seconds": round(secs[c], 3)} for c in self.classes},
+        }
+
+
+def load_folder(
+    root: str | os.PathLike,
+    *,
+    channels: Sequence[str] | None = None,
+    rate_hz: float | None = None,
+) -> Dataset:
+    """Read a ``<root>/<label>/<run>.<wav|csv|npz>`` dataset folder.
+
+    Parameters
+    ----------
+    channels : sequence of str, optional
+        Channels to keep.
+    rate_hz : float, optional
+        Rate of CSV files that have no time column.
+
+    Raises
+    ------
+    DataError
+        If the folder is missing, holds no recordings, or a class folder is empty.
+    """
+    base = Path(root)
+    if not base.is_dir():
+        raise DataError(f"{base}: no such dataset folder")
+    recs = []
+    for cls_dir in sorted(p for p in base.iterdir() if p.is_dir() and not p.name.startswith(".")):
+        files = sorted(
+            f
+            for f in cls_dir.iterdir()
+            if f.suffix.lower() in SUFFIXES and not f.name.endswith(".labels.csv")
+        )
+        if not files:
+            raise DataError(f"{cls_dir}: class folder '{cls_dir.name}' holds no recordings ({SUFFIXES})")
+        for f in files:
+            rec = read_recording(
+                f, channels=channels, rate_hz=rate_hz, label=cls_dir.name,
+                run_id=f"{cls_dir.name}/{f.stem}",
+            )
+            recs.append(rec)
+    if not recs:
+        raise DataError(f"{base}: expected class sub-folders <label>/<run>.wav|csv|npz, found none")
+    return Dataset(tuple(recs), str(base))
+
+
+def _is_borealtc(root: Path) -> bool:
+    return any(root.glob("*/imu_*.csv"))
+
+
+def load_borealtc(
+    root: str | os.PathLike, *, channels: Sequence[str] | None = None
+) -> Dataset:
+    """Read a BorealTC dataset folder.
+
+    Parameters
+    ----------
+    root : path
+        The folder holding ``ASPHALT/``, ``FLOORING/``, ... .
+    channels : sequence of str, optional
+        Channels to keep, from the IMU (``wx, wy, wz, ax, ay, az``) and the wheel service
+        (``curL, curR, velL, velR``). Default: the six IMU channels. Wheel-service channels are
+        interpolated linearly onto the IMU clock.
+
+    Notes
+    -----
+    Runs without an IMU file (such as BorealTC's MIXED folder) are skipped with a warning.
+    """
+    base = Path(root)
+    if not base.is_dir():
+        raise DataError(f"{base}: no such dataset folder")
+    chans = list(channels) if channels is not None else list(BOREALTC_IMU_CHANNELS)
+    valid = BOREALTC_IMU_CHANNELS + BOREALTC_PRO_CHANNELS
+    unknown = [c for c in chans if c not in valid]
+    if unknown:
+        raise DataError(
+            f"{base}: unknown BorealTC channel(s) {', '.join(unknown)}; available: {', '.join(valid)}"
+        )
+    imu_ch = [c for c in chans if c in BOREALTC_IMU_CHANNELS]
+    pro_ch = [c for c in chans if c in BOREALTC_PRO_CHANNELS]
+    recs = []
+    for cls_dir in sorted(p for p in base.iterdir() if p.is_dir()):
+        imus = sorted(f for f in cls_dir.glob("imu_*.csv"))
+        if not imus:
+            logger.warning("%s: no imu_*.csv files, skipped", cls_dir)
+            continue
+        for imu_path in imus:
+            run = _IMU_RE.search(imu_path.name).group(1)  # type: ignore[union-attr]
+            recs.append(_read_borealtc_run(imu_path, cls_dir.name, run, imu_ch, pro_ch))
+    if not recs:
+        raise DataError(f"{base}: no BorealTC runs (imu_XX.csv files) found")
+    order = {c: i for i, c in enumerate(chans)}
+    recs = [r.select(sorted(r.channels, key=order.__getitem__)) for r in recs]
+    return Dataset(tuple(recs), str(base))
+
+
+def _read_borealtc_run(
+    imu_path: Path, label: str, run: str, imu_ch: list[str], pro_ch: list[str]
+) -> Recording:
+    imu = read_csv(imu_path, channels=imu_ch or ["az"], label=label, run_id=f"{label}/{run}")
+    t = np.arange(imu.n_samples) / imu.rate_hz
+    parts = [imu.samples] if imu_ch else []
+    names = list(imu_ch)
+    if pro_ch:
+        pro_path = imu_path.with_name(f"pro_{run}.csv")
+        if not pro_path.exists():
+            raise DataError(f"{pro_path}: wheel-service file missing for {imu_path.name}")
+        tp, values = _read_wheel_service(pro_path, pro_ch)
+        parts.append(np.vstack([np.interp(t, tp, row) for row in values]))
+        names += pro_ch
+    return imu.replace(
+        samples=np.vstack(parts), channels=tuple(names),
+        metadata={"format": "borealtc", "imu": str(imu_path)},
+    )
+
+
+def _read_wheel_service(path: Path, channels: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and values ``(n_channels, n)`` of a ``pro_XX.csv`` file.
+
+    The wheel service is slow and slightly irregular, so its clock is only required to
+    increase; it is resampled onto the IMU clock by the caller.
+    """
+    header = [h.strip() for h in path.open().readline().strip().split(",")]
+    missing = [c for c in ["time", *channels] if c not in header]
+    if missing:
+        raise DataError(f"{path}: missing column(s) {', '.join(missing)}; found {header}")
+    cols = [header.index(c) for c in ["time", *channels]]
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=cols, ndmin=2)
+    except ValueError as exc:
+        raise DataError(f"{path}: malformed CSV ({exc})") from None
+    if data.shape[0] < 2 or np.any(np.diff(data[:, 0]) <= 0) or not np.isfinite(data).all():
+        raise DataError(f"{path}: need >= 2 rows of finite values with an increasing time column")
+    return data[:, 0], data[:, 1:].T
+
+
+def load_dataset(
+    path: str | os.PathLike,
+    *,
+    format: str = "auto",
+    channels: Sequence[str] | None = None,
+    rate_hz: float | None = None,
+) -> Dataset:
+    """Read a dataset folder, or a single recording file as a one-run dataset.
+
+    Parameters
+    ----------
+    format : {'auto', 'folder', 'borealtc'}
+        ``auto`` recognises BorealTC by its ``imu_XX.csv`` files.
+    channels : sequence of str, optional
+        Channels to keep.
+    rate_hz : float, optional
+        Rate of CSV files without a time column.
+    """
+    if format not in ("auto", "folder", "borealtc"):
+        raise ParameterError(f"format must be 'auto', 'folder' or 'borealtc', got {format!r}")
+    p = Path(path)
+    if p.is_file():
+        return Dataset((read_recording(p, channels=channels, rate_hz=rate_hz),), str(p))
+    if not p.exists():
+        raise DataError(f"{p}: no such file or folder")
+    if format == "borealtc" or (format == "auto" and _is_borealtc(p)):
+        return load_borealtc(p, channels=channels)
+    return load_folder(p, channels=channels, rate_hz=rate_hz)
