@@ -21,7 +21,9 @@ __all__ = ["EvaluationResult", "PCASweep", "evaluate", "pca_sweep", "seeded"]
 def seeded(estimator: BaseEstimator, random_state: int) -> BaseEstimator:
     """A clone of ``estimator`` with every ``random_state`` parameter set to ``random_state``."""
     est = clone(estimator)
-    keys = [k for k in est.get_params(deep=True) if k == "random_state" or k.endswith("__random_state")]
+    keys = [
+        k for k in est.get_params(deep=True) if k == "random_state" or k.endswith("__random_state")
+    ]
     return est.set_params(**{k: int(random_state) for k in keys})
 
 

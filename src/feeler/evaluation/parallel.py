@@ -43,7 +43,9 @@ def compute_backend(
         ``{"backend": "loky" | "dask", "address": ...}`` describing where work runs.
     """
     if dask is not None and dask_local is not None:
-        raise ParameterError("give either dask (an address) or dask_local (a worker count), not both")
+        raise ParameterError(
+            "give either dask (an address) or dask_local (a worker count), not both"
+        )
     if dask is None and dask_local is None:
         with joblib.parallel_config(n_jobs=-1 if n_jobs is None else n_jobs):
             yield {"backend": "loky", "address": None}
@@ -55,8 +57,11 @@ def compute_backend(
         if int(dask_local) < 1:
             raise ParameterError(f"dask_local must be >= 1 worker, got {dask_local}")
         cluster = LocalCluster(
-            n_workers=int(dask_local), threads_per_worker=1, host="127.0.0.1",
-            dashboard_address=None, processes=True,
+            n_workers=int(dask_local),
+            threads_per_worker=1,
+            host="127.0.0.1",
+            dashboard_address=None,
+            processes=True,
         )
         address = cluster.scheduler_address
     else:

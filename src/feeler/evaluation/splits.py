@@ -42,7 +42,9 @@ class RunSplit:
     random_state : int, optional
     """
 
-    def __init__(self, n_splits: int = 25, *, test_size: float = 0.3, random_state: int | None = None):
+    def __init__(
+        self, n_splits: int = 25, *, test_size: float = 0.3, random_state: int | None = None
+    ):
         _check_split_args(n_splits, test_size)
         self.n_splits = n_splits
         self.test_size = test_size

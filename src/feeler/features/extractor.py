@@ -90,7 +90,9 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
         """Learn the crossing thresholds of each channel from the training windows."""
         spec = FEATURE_SETS.get(self.features)
         if int(self.n_thresholds) < 1 or int(self.n_thresholds) != self.n_thresholds:
-            raise ParameterError(f"n_thresholds must be a positive integer, got {self.n_thresholds}")
+            raise ParameterError(
+                f"n_thresholds must be a positive integer, got {self.n_thresholds}"
+            )
         lo, hi = self.threshold_percentiles
         if not 0 <= lo < hi <= 100:
             raise ParameterError(

@@ -40,9 +40,12 @@ def variance(x: np.ndarray) -> np.ndarray:
 def standardised_moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Skewness, excess kurtosis and fifth standardised moment in one pass.
 
-    The central moments :math:`m_k = \frac{1}{W}\sum_t (a(t) - \bar a)^k` are computed with
+    The central moments :math:`m_k = \\frac{1}{W}\\sum_t (a(t) - \\bar a)^k` are computed with
     shared products (no ``**``), then :math:`m_3/m_2^{3/2}`, :math:`m_4/m_2^2 - 3` and
-    :math:`m_5/m_2^{5/2}`. A constant window (:math:`m_2 = 0`) gives zeros.
+    :math:`m_5/m_2^{5/2}`. A constant window gives zeros: :math:`m_2` at or below the
+    rounding error of the mean, :math:`(10^{-14} \\max_t |a(t)|)^2`, counts as zero (the test
+    ``scipy.stats`` uses), so a constant such as 0.1, whose mean is not exact in floating
+    point, is not mistaken for a two-valued signal.
     """
     d = x - np.mean(x, axis=-1, keepdims=True)
     d2 = d * d
@@ -51,7 +54,8 @@ def standardised_moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     m3 = np.mean(d3, axis=-1)
     m4 = np.mean(d2 * d2, axis=-1)
     m5 = np.mean(d3 * d2, axis=-1)
-    ok = m2 > np.finfo(float).tiny * 1e3
+    scale = 1e-14 * np.max(np.abs(x), axis=-1)
+    ok = m2 > scale * scale
     s = np.sqrt(np.where(ok, m2, 1.0))
     s2 = s * s
     skew = np.where(ok, m3 / (s2 * s), 0.0)

@@ -74,7 +74,10 @@ PAPER8_NAMES = (
 
 def _crossings(x: np.ndarray, state: FitState) -> np.ndarray:
     return np.stack(
-        [paper8.threshold_crossings(x[:, c], thresholds=state.thresholds[c]) for c in range(x.shape[1])],
+        [
+            paper8.threshold_crossings(x[:, c], thresholds=state.thresholds[c])
+            for c in range(x.shape[1])
+        ],
         axis=1,
     )
 

@@ -53,7 +53,7 @@ def band_log_power(x: np.ndarray, *, n_bands: int = 8) -> np.ndarray:
     edges = np.linspace(0, n_bins, n_bands + 1)
     lo = np.minimum(np.floor(edges[:-1]).astype(int), n_bins - 1)
     hi = np.maximum(np.ceil(edges[1:]).astype(int), lo + 1)
-    csum = np.concatenate([np.zeros(p.shape[:-1] + (1,)), np.cumsum(p, axis=-1)], axis=-1)
+    csum = np.concatenate([np.zeros((*p.shape[:-1], 1)), np.cumsum(p, axis=-1)], axis=-1)
     band = (csum[..., hi] - csum[..., lo]) / (hi - lo)
     return np.log10(_EPS + band)
 

@@ -3,4 +3,12 @@
 from feeler.models.classifiers import MODELS, make_model, paper_mlp, register_model
 from feeler.models.persistence import TrainedModel, load_model, save_model
 
-__all__ = ["MODELS", "TrainedModel", "load_model", "make_model", "paper_mlp", "register_model", "save_model"]
+__all__ = [
+    "MODELS",
+    "TrainedModel",
+    "load_model",
+    "make_model",
+    "paper_mlp",
+    "register_model",
+    "save_model",
+]

@@ -33,7 +33,10 @@ def register_model(name: str) -> Callable[[ModelFactory], ModelFactory]:
 
 def _front(features: str, channels: Sequence[str] | None, pca: int | None) -> list:
     steps: list = [
-        ("features", FeatureExtractor(features, channels=None if channels is None else list(channels))),
+        (
+            "features",
+            FeatureExtractor(features, channels=None if channels is None else list(channels)),
+        ),
         ("scale", StandardScaler()),
     ]
     if pca is not None:

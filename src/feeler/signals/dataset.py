@@ -153,10 +153,15 @@ def load_folder(
             if f.suffix.lower() in SUFFIXES and not f.name.endswith(".labels.csv")
         )
         if not files:
-            raise DataError(f"{cls_dir}: class folder '{cls_dir.name}' holds no recordings ({SUFFIXES})")
+            raise DataError(
+                f"{cls_dir}: class folder '{cls_dir.name}' holds no recordings ({SUFFIXES})"
+            )
         for f in files:
             rec = read_recording(
-                f, channels=channels, rate_hz=rate_hz, label=cls_dir.name,
+                f,
+                channels=channels,
+                rate_hz=rate_hz,
+                label=cls_dir.name,
                 run_id=f"{cls_dir.name}/{f.stem}",
             )
             recs.append(rec)
@@ -169,9 +174,7 @@ def _is_borealtc(root: Path) -> bool:
     return any(root.glob("*/imu_*.csv"))
 
 
-def load_borealtc(
-    root: str | os.PathLike, *, channels: Sequence[str] | None = None
-) -> Dataset:
+def load_borealtc(root: str | os.PathLike, *, channels: Sequence[str] | None = None) -> Dataset:
     """Read a BorealTC dataset folder.
 
     Parameters
@@ -219,7 +222,8 @@ def _read_borealtc_run(
     imu_path: Path, label: str, run: str, imu_ch: list[str], pro_ch: list[str]
 ) -> Recording:
     imu = read_csv(imu_path, channels=imu_ch or ["az"], label=label, run_id=f"{label}/{run}")
-    t = np.arange(imu.n_samples) / imu.rate_hz
+    # the IMU clock, on which the wheel-service times are read (both files share one clock)
+    t = imu.metadata.get("t0_s", 0.0) + np.arange(imu.n_samples) / imu.rate_hz
     parts = [imu.samples] if imu_ch else []
     names = list(imu_ch)
     if pro_ch:
@@ -230,7 +234,8 @@ def _read_borealtc_run(
         parts.append(np.vstack([np.interp(t, tp, row) for row in values]))
         names += pro_ch
     return imu.replace(
-        samples=np.vstack(parts), channels=tuple(names),
+        samples=np.vstack(parts),
+        channels=tuple(names),
         metadata={"format": "borealtc", "imu": str(imu_path)},
     )
 

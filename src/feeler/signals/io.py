@@ -16,6 +16,8 @@ import csv
 import json
 import logging
 import os
+import struct
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -71,7 +73,9 @@ def read_labels(path: str | os.PathLike) -> tuple[LabelSegment, ...]:
         try:
             start, end = float(row[0]), float(row[1])
         except ValueError:
-            raise DataError(f"{p}, line {i}: start_s and end_s must be numbers, found {row[:2]}") from None
+            raise DataError(
+                f"{p}, line {i}: start_s and end_s must be numbers, found {row[:2]}"
+            ) from None
         try:
             segments.append(LabelSegment(start, end, row[2].strip()))
         except DataError as exc:
@@ -123,10 +127,15 @@ def read_wav(
     """
     p = Path(path)
     try:
-        rate, data = wavfile.read(p)
+        with warnings.catch_warnings():
+            # scipy only warns when the file ends before its header says; that is a cut file
+            warnings.filterwarnings("error", "Reached EOF prematurely", wavfile.WavFileWarning)
+            rate, data = wavfile.read(p)
     except FileNotFoundError:
         raise DataError(f"{p}: no such file") from None
-    except (ValueError, EOFError, OSError) as exc:
+    except wavfile.WavFileWarning as exc:
+        raise DataError(f"{p}: truncated WAV file ({exc})") from None
+    except (ValueError, EOFError, OSError, struct.error) as exc:
         raise DataError(f"{p}: not a readable WAV file ({exc})") from None
     data = np.asarray(data)
     if data.size == 0:
@@ -187,9 +196,7 @@ def write_wav(
 
 
 def _write_sidecar(p: Path, recording: Recording) -> None:
-    if len(recording.labels) > 1 or (
-        recording.segments and recording.segments[0].start_s > 0
-    ):
+    if len(recording.labels) > 1 or (recording.segments and recording.segments[0].start_s > 0):
         write_labels(labels_path(p), recording.segments)
 
 
@@ -250,7 +257,9 @@ def read_csv(
         dt = np.diff(t)
         if not np.all(np.isfinite(t)) or np.any(dt <= 0):
             i = int(np.argmax(~np.isfinite(dt) | (dt <= 0))) + 2
-            raise DataError(f"{p}: time column '{time_column}' must increase, it does not at row {i}")
+            raise DataError(
+                f"{p}: time column '{time_column}' must increase, it does not at row {i}"
+            )
         step = float(np.median(dt))
         worst = int(np.argmax(np.abs(dt - step)))
         if abs(dt[worst] - step) > max_jitter * step:
@@ -260,19 +269,23 @@ def read_csv(
             )
         file_rate = 1.0 / step
         if rate_hz is not None and not np.isclose(file_rate, rate_hz, rtol=0.01):
-            raise DataError(f"{p}: rate_hz={rate_hz} given but the time column says {file_rate:.6g} Hz")
+            raise DataError(
+                f"{p}: rate_hz={rate_hz} given but the time column says {file_rate:.6g} Hz"
+            )
         rate = rate_hz if rate_hz is not None else round(file_rate, 6)
+        meta: dict[str, Any] = {"format": "csv", "t0_s": float(t[0])}
     elif rate_hz is None:
         raise DataError(f"{p}: no '{time_column}' column; pass rate_hz (found columns {names})")
     else:
         rate = rate_hz
+        meta = {"format": "csv"}
     kw: dict[str, Any] = dict(
         samples=data.T,
         rate_hz=float(rate),
         channels=tuple(wanted),
         run_id=run_id or p.stem,
         source=str(p),
-        metadata={"format": "csv"},
+        metadata=meta,
     )
     return Recording(**_attach(kw, p, label))
 
@@ -317,7 +330,9 @@ def read_npz(
             if "seg_label" in files and len(z["seg_label"]):
                 kw["segments"] = tuple(
                     LabelSegment(float(a), float(b), str(c))
-                    for a, b, c in zip(z["seg_start_s"], z["seg_end_s"], z["seg_label"], strict=True)
+                    for a, b, c in zip(
+                        z["seg_start_s"], z["seg_end_s"], z["seg_label"], strict=True
+                    )
                 )
             meta = json.loads(str(z["metadata"])) if "metadata" in files else {}
     except FileNotFoundError:

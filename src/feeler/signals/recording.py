@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -77,10 +78,14 @@ class Recording:
             x = np.asarray(self.samples, dtype=float)
         except (TypeError, ValueError) as exc:
             raise DataError(f"{where}: samples are not numeric ({exc})") from None
+        if x.flags.writeable:  # the caller's array: copy it rather than freeze (or alias) it
+            x = x.copy()
         if x.ndim == 1:
             x = x[np.newaxis, :]
         if x.ndim != 2:
-            raise DataError(f"{where}: expected samples of shape (n_channels, n_samples), got {x.shape}")
+            raise DataError(
+                f"{where}: expected samples of shape (n_channels, n_samples), got {x.shape}"
+            )
         if x.shape[0] == 0 or x.shape[1] == 0:
             raise DataError(f"{where}: recording is empty (samples of shape {x.shape})")
         bad = ~np.isfinite(x)
@@ -93,7 +98,9 @@ class Recording:
         rate = float(self.rate_hz)
         if not np.isfinite(rate) or rate <= 0:
             raise DataError(f"{where}: rate_hz must be > 0, got {self.rate_hz}")
-        channels = tuple(str(c) for c in self.channels) or tuple(f"ch{i}" for i in range(x.shape[0]))
+        channels = tuple(str(c) for c in self.channels) or tuple(
+            f"ch{i}" for i in range(x.shape[0])
+        )
         if len(channels) != x.shape[0]:
             raise DataError(
                 f"{where}: {len(channels)} channel names for {x.shape[0]} channels ({channels})"
@@ -103,7 +110,7 @@ class Recording:
         segments = tuple(sorted(self.segments, key=lambda s: s.start_s))
         if not segments and self.label is not None:
             segments = (LabelSegment(0.0, x.shape[1] / rate, str(self.label)),)
-        for a, b in zip(segments, segments[1:], strict=False):
+        for a, b in itertools.pairwise(segments):
             if b.start_s < a.end_s - 1e-9:
                 raise DataError(f"{where}: label segments overlap: {a} and {b}")
         x.setflags(write=False)

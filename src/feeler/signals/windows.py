@@ -47,7 +47,9 @@ def frame(x: np.ndarray, *, frame_length: int, hop_length: int | None = None) ->
         raise ParameterError(f"hop_length must be >= 1, got {hop}")
     x = np.asarray(x)
     if x.shape[-1] < frame_length:
-        raise DataError(f"signal of {x.shape[-1]} samples is shorter than one frame ({frame_length})")
+        raise DataError(
+            f"signal of {x.shape[-1]} samples is shorter than one frame ({frame_length})"
+        )
     view = np.lib.stride_tricks.sliding_window_view(x, frame_length, axis=-1)[..., ::hop, :]
     return np.moveaxis(view, -2, 0)
 
@@ -104,14 +106,16 @@ class WindowSet:
     def subset(self, mask: np.ndarray) -> WindowSet:
         """Windows where ``mask`` (boolean or integer index) selects."""
         return WindowSet(
-            self.X[mask], self.y[mask], self.groups[mask], self.start_s[mask],
-            self.rate_hz, self.channels,
+            self.X[mask],
+            self.y[mask],
+            self.groups[mask],
+            self.start_s[mask],
+            self.rate_hz,
+            self.channels,
         )
 
 
-def _window_labels(
-    rec: Recording, starts: np.ndarray, n: int, straddle: str
-) -> np.ndarray:
+def _window_labels(rec: Recording, starts: np.ndarray, n: int, straddle: str) -> np.ndarray:
     """Label of each window (``""`` when dropped), by overlap with the label segments."""
     t0 = starts / rec.rate_hz
     t1 = (starts + n) / rec.rate_hz

@@ -1,0 +1,416 @@
+"""Reproduce the classification experiments of Giguère & Dudek (ICRA 2009).
+
+Table I (success rates with 1 s and 4 s windows, all surfaces and outdoor only), the confusion
+matrices of Fig. 4 and 5, the PCA curve of Fig. 6, a signal panel like Fig. 2 and the phase
+randomisation argument of Fig. 3 — on the built-in synthetic rod data or on your recordings.
+
+Every number is produced under two protocols, and the report says which is which:
+
+* ``paper`` — random 70/30 split of windows, 25 repeats, as the paper did. Windows of one run
+  land on both sides, which flatters every classifier.
+* ``runs`` — 70/30 split of whole runs per class, 25 repeats; feeler's honest default.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from feeler import __version__, viz
+from feeler.errors import DataError, ParameterError
+from feeler.evaluation import evaluate, pca_sweep
+from feeler.features import kurtosis, skewness
+from feeler.models import make_model
+from feeler.reproduce.report import Report
+from feeler.signals import Dataset, Recording, load_dataset, make_windows
+from feeler.synth import OUTDOOR, phase_randomize, synth_rod_dataset
+
+__all__ = ["PAPER", "Giguere2009Config", "run"]
+
+logger = logging.getLogger(__name__)
+
+#: The paper's figures (Table I, Fig. 4 and 5), in percent.
+PAPER: dict[str, Any] = {
+    "table1": {
+        "1.0": {"all": 90.0, "outdoor": 98.85},
+        "4.0": {"all": 94.6, "outdoor": 99.96},
+    },
+    "per_class_1s": {
+        "grass": 100.0,
+        "paving": 99.9,
+        "large_gravel": 99.3,
+        "dirt_small_gravel": 94.5,
+        "computer_room": 93.6,
+        "carpet": 92.1,
+        "wood": 84.6,
+        "untiled_linoleum": 80.1,
+        "terrazzo": 79.2,
+        "tiled_linoleum": 70.0,
+    },
+    "per_class_4s_note": "every class improves at 4 s: tiled linoleum 78.5, all others >= 86.5",
+    "pca_note": "no significant gain beyond 6 principal dimensions",
+}
+
+Progress = Callable[[str, int], Callable[[int], None]]
+
+
+@dataclass(frozen=True)
+class Giguere2009Config:
+    """Settings of the reproduction.
+
+    Attributes
+    ----------
+    windows_s : tuple of float
+        Window lengths of Table I (the paper: 1 s and 4 s).
+    n_splits : int
+        Repeats per protocol (the paper: 25).
+    pca_splits : int
+        Repeats per dimension in the PCA sweep.
+    seconds_per_class, runs_per_class, difficulty : synthetic data size and difficulty.
+    beyond_features : str
+        The richer feature set compared with the paper's eight.
+    seed : int
+    """
+
+    windows_s: tuple[float, ...] = (1.0, 4.0)
+    n_splits: int = 25
+    pca_splits: int = 8
+    seconds_per_class: float = 120.0
+    runs_per_class: int = 4
+    difficulty: float = 1.0
+    beyond_features: str = "rich"
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.windows_s or min(self.windows_s) <= 0:
+            raise ParameterError(f"windows_s must be positive lengths, got {self.windows_s}")
+        for name in ("n_splits", "pca_splits", "runs_per_class"):
+            if int(getattr(self, name)) < 1:
+                raise ParameterError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.seconds_per_class <= 0:
+            raise ParameterError(f"seconds_per_class must be > 0, got {self.seconds_per_class}")
+
+    @classmethod
+    def quick(cls, **changes: Any) -> Giguere2009Config:
+        """A small configuration for a smoke run in well under a minute."""
+        return replace(
+            cls(n_splits=4, pca_splits=2, seconds_per_class=48.0, runs_per_class=3), **changes
+        )
+
+
+def _noop(desc: str, total: int) -> Callable[[int], None]:
+    return lambda n=1: None
+
+
+def _load(
+    data: str | Path | None,
+    data_format: str,
+    channels: Sequence[str] | None,
+    cfg: Giguere2009Config,
+) -> tuple[Dataset, str]:
+    if data is None:
+        recs = synth_rod_dataset(
+            seconds_per_class=cfg.seconds_per_class,
+            runs_per_class=cfg.runs_per_class,
+            seed=cfg.seed,
+            difficulty=cfg.difficulty,
+        )
+        desc = (
+            f"built-in synthetic rod data (feeler.synth, seed {cfg.seed}, difficulty "
+            f"{cfg.difficulty:g}): {cfg.runs_per_class} runs × "
+            f"{cfg.seconds_per_class / cfg.runs_per_class:g} s per surface, 4 kHz, 8 bit"
+        )
+        return Dataset(tuple(recs), "<synthetic giguere2009>"), desc
+    ds = load_dataset(data, format=data_format, channels=channels)
+    return ds, f"recordings from `{data}`"
+
+
+def _evaluate_all(
+    ds: Dataset,
+    cfg: Giguere2009Config,
+    features: str,
+    progress: Progress,
+    protocols: Sequence[str] = ("paper", "runs"),
+) -> dict[str, dict[str, Any]]:
+    outdoor = [c for c in OUTDOOR if c in ds.classes]
+    subsets = {"outdoor": outdoor} if outdoor and len(outdoor) < len(ds.classes) else {}
+    out: dict[str, dict[str, Any]] = {}
+    for w_s in cfg.windows_s:
+        try:
+            w = make_windows(ds, window_s=w_s)
+        except DataError as exc:
+            logger.warning("skipping %g s windows: %s", w_s, exc)
+            continue
+        for proto in protocols:
+            model = make_model("mlp", features=features, channels=w.channels)
+            tick = progress(f"{features} {w_s:g} s ({proto})", cfg.n_splits)
+            res = evaluate(
+                w,
+                model,
+                protocol=proto,
+                n_splits=cfg.n_splits,
+                seed=cfg.seed,
+                subsets=subsets,
+                progress=tick,
+            )
+            classes, pct = res.sorted_by_success()
+            d = res.to_dict()
+            d["sorted_classes"], d["sorted_confusion_percent"] = classes, np.round(pct, 3).tolist()
+            out[f"{w_s:g}s/{proto}"] = d
+    return out
+
+
+def _fig2_traces(ds: Dataset, length_s: float = 0.5) -> dict[str, np.ndarray]:
+    wanted = ["grass", "paving", "tiled_linoleum", "carpet"]
+    names = [c for c in wanted if c in ds.classes] or ds.classes[:4]
+    traces = {}
+    for name in names:
+        rec = next(r for r in ds if name in r.labels)
+        seg = next(s for s in rec.segments if s.label == name)
+        n = int(length_s * rec.rate_hz)
+        i0 = int(seg.start_s * rec.rate_hz) + n
+        traces[name] = rec.samples[0, i0 : i0 + n]
+    return traces
+
+
+def _fig3(ds: Dataset, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, float, dict]:
+    name = "paving" if "paving" in ds.classes else ds.classes[0]
+    rec: Recording = next(r for r in ds if name in r.labels)
+    n = int(min(1.0, rec.duration_s) * rec.rate_hz)
+    x = rec.samples[0, :n]
+    xr = phase_randomize(x, rng=rng)
+    stats = {
+        "skewness": (float(skewness(x)), float(skewness(xr))),
+        "kurtosis": (float(kurtosis(x)), float(kurtosis(xr))),
+    }
+    amp_diff = float(np.max(np.abs(np.abs(np.fft.rfft(x)) - np.abs(np.fft.rfft(xr)))))
+    return (
+        x,
+        xr,
+        rec.rate_hz,
+        {"surface": name, "stats": stats, "max_amplitude_difference": amp_diff},
+    )
+
+
+def run(
+    out_dir: str | Path,
+    *,
+    data: str | Path | None = None,
+    data_format: str = "auto",
+    channels: Sequence[str] | None = None,
+    config: Giguere2009Config | None = None,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """Run the experiments and write ``report.md``, ``report.html``, figures and ``results.json``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Report folder (created).
+    data : path, optional
+        A dataset folder (or BorealTC); default: the built-in synthetic rod data.
+    config : Giguere2009Config, optional
+    progress : callable, optional
+        ``progress(description, total)`` returns a function called with 1 per finished unit.
+
+    Returns
+    -------
+    dict
+        What ``results.json`` holds.
+    """
+    cfg = config or Giguere2009Config()
+    progress = progress or _noop
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    ds, data_desc = _load(data, data_format, channels, cfg)
+    logger.info("data: %s", ds.summary())
+    results: dict[str, Any] = {
+        "paper": PAPER,
+        "config": asdict(cfg),
+        "data": ds.summary(),
+        "data_description": data_desc,
+        "feeler_version": __version__,
+    }
+    results["table1"] = _evaluate_all(ds, cfg, "paper8", progress)
+    results["beyond"] = _evaluate_all(ds, cfg, cfg.beyond_features, progress)
+
+    w1 = make_windows(ds, window_s=cfg.windows_s[0])
+    n_feat = 8 * len(ds.channels)
+    dims = list(range(1, min(n_feat, 12) + 1))
+    results["pca"] = {}
+    for proto in ("paper", "runs"):
+        tick = progress(f"PCA sweep ({proto})", cfg.pca_splits * len(dims))
+        sweep = pca_sweep(
+            w1,
+            lambda d: make_model("mlp", channels=w1.channels, pca=d),
+            n_components=dims,
+            protocol=proto,
+            n_splits=cfg.pca_splits,
+            seed=cfg.seed,
+            progress=tick,
+        )
+        results["pca"][proto] = sweep.to_dict()
+
+    rng = np.random.default_rng(cfg.seed)
+    x, xr, rate, fig3 = _fig3(ds, rng)
+    results["phase_randomization"] = fig3
+    results["seconds"] = round(time.perf_counter() - t0, 1)
+    _figures(out, results, ds, x, xr, rate)
+    _report(out, results, cfg).write(results)
+    return results
+
+
+def _figures(
+    out: Path, results: dict, ds: Dataset, x: np.ndarray, xr: np.ndarray, rate: float
+) -> None:
+    panels = []
+    for key, d in results["table1"].items():
+        w_s, proto = key.split("/")
+        title = f"{w_s} windows, {'random split of windows (paper)' if proto == 'paper' else 'split by run'}"
+        panels.append((title, d["sorted_classes"], np.asarray(d["sorted_confusion_percent"])))
+    viz.save_figure(viz.confusion_figure(panels), out / "confusion.png")
+    sweeps = {
+        ("paper protocol" if k == "paper" else "by run"): v for k, v in results["pca"].items()
+    }
+    viz.save_figure(viz.pca_sweep_figure(sweeps), out / "pca.png")
+    viz.save_figure(viz.signal_panel_figure(_fig2_traces(ds), ds.rate_hz), out / "signals.png")
+    stats = results["phase_randomization"]["stats"]
+    viz.save_figure(viz.phase_randomization_figure(x, xr, rate, stats=stats), out / "phase.png")
+
+
+def _pct(d: dict | None, key: str = "accuracy_mean") -> str:
+    if d is None:
+        return "—"
+    if key == "accuracy_mean":
+        return f"{100 * d['accuracy_mean']:.1f} ± {100 * d['accuracy_std']:.1f}"
+    sub = d["subsets"].get(key)
+    return (
+        "—"
+        if sub is None
+        else f"{100 * sub['accuracy_mean']:.1f} ± {100 * sub['accuracy_std']:.1f}"
+    )
+
+
+def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
+    rep = Report("Giguère & Dudek (ICRA 2009) — surface identification with a rod sensor", out)
+    rep.paragraph(
+        f"Data: {res['data_description']}. {res['data']['n_runs']} runs, "
+        f"{res['data']['total_s']:.0f} s, {len(res['data']['classes'])} classes, "
+        f"{res['data']['rate_hz']:g} Hz. Classifier: the paper's — 8 features per window → "
+        "standardise → MLP with two hidden layers of 20 (scikit-learn, L-BFGS). "
+        f"{cfg.n_splits} repeated 70/30 splits per cell. feeler {res['feeler_version']}, "
+        f"{res['seconds']:.0f} s."
+    )
+    rep.paragraph(
+        "**Protocols.** *paper*: random split of windows, as the paper did (windows of one run "
+        "on both sides — optimistic). *by run*: whole runs held out, class by class — what to "
+        "expect on a new drive. Both are shown everywhere."
+    )
+    rep.heading("Table I — success rate (%)")
+    rows = []
+    for w_s in cfg.windows_s:
+        key = f"{w_s:g}"
+        paper = PAPER["table1"].get(f"{w_s:.1f}", {})
+        t = res["table1"]
+        rows.append(
+            [
+                f"{w_s:g} s",
+                "all surfaces",
+                paper.get("all", "—"),
+                _pct(t.get(f"{key}s/paper")),
+                _pct(t.get(f"{key}s/runs")),
+            ]
+        )
+        rows.append(
+            [
+                f"{w_s:g} s",
+                "outdoor only (trained on all)",
+                paper.get("outdoor", "—"),
+                _pct(t.get(f"{key}s/paper"), "outdoor"),
+                _pct(t.get(f"{key}s/runs"), "outdoor"),
+            ]
+        )
+    rep.table(["window", "test set", "paper", "feeler, paper protocol", "feeler, by run"], rows)
+    rep.heading("Beyond the paper: richer features")
+    rows = []
+    for w_s in cfg.windows_s:
+        key = f"{w_s:g}s"
+        rows.append(
+            [
+                f"{w_s:g} s",
+                _pct(res["table1"].get(f"{key}/paper")),
+                _pct(res["beyond"].get(f"{key}/paper")),
+                _pct(res["table1"].get(f"{key}/runs")),
+                _pct(res["beyond"].get(f"{key}/runs")),
+            ]
+        )
+    rep.table(
+        [
+            "window",
+            "paper8, paper protocol",
+            f"{cfg.beyond_features}, paper protocol",
+            "paper8, by run",
+            f"{cfg.beyond_features}, by run",
+        ],
+        rows,
+    )
+    rep.paragraph(
+        f"`{cfg.beyond_features}`: the paper's eight plus band log-powers, quantiles, "
+        "roughness and spectral shape per channel (see `feeler.features`)."
+    )
+    rep.heading("Fig. 4 and 5 — confusion matrices")
+    first = res["table1"].get(f"{cfg.windows_s[0]:g}s/paper")
+    if first is not None:
+        rows = [
+            [c, PAPER["per_class_1s"].get(c, "—"), first["per_class_percent"][c]]
+            for c in first["sorted_classes"]
+        ]
+        runs = res["table1"].get(f"{cfg.windows_s[0]:g}s/runs")
+        if runs is not None:
+            rows = [[*r, runs["per_class_percent"][r[0]]] for r in rows]
+        rep.table(
+            [
+                "surface",
+                "paper (1 s)",
+                f"feeler {cfg.windows_s[0]:g} s, paper protocol",
+                f"feeler {cfg.windows_s[0]:g} s, by run",
+            ][: len(rows[0])],
+            rows,
+        )
+    rep.figure(
+        "confusion.png",
+        "Confusion matrices in percent, rows sorted by success "
+        "(rows: true surface; columns: prediction).",
+    )
+    rep.heading("Fig. 6 — PCA")
+    rep.figure(
+        "pca.png",
+        "Training and testing classification rate against the number of "
+        f"principal dimensions kept ({cfg.windows_s[0]:g} s windows). Paper: "
+        + PAPER["pca_note"]
+        + ".",
+    )
+    rep.heading("Fig. 2 — signals")
+    rep.figure("signals.png", "Rod-tip acceleration over several surfaces (0.5 s each).")
+    rep.heading("Fig. 3 — phase randomisation")
+    pr = res["phase_randomization"]
+    s = pr["stats"]
+    rep.paragraph(
+        f"A 1 s {pr['surface']} signal and a copy with randomised phases have the same amplitude "
+        f"spectrum (largest difference {pr['max_amplitude_difference']:.1e}) but different "
+        f"histograms: kurtosis {s['kurtosis'][0]:.2f} vs {s['kurtosis'][1]:.2f}, skewness "
+        f"{s['skewness'][0]:.2f} vs {s['skewness'][1]:.2f}. Spectral features alone cannot tell "
+        "them apart; the time-domain moments can."
+    )
+    rep.figure(
+        "phase.png",
+        "Recorded and phase-randomised signal: time series, amplitude spectra, histograms.",
+    )
+    return rep
