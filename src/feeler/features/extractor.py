@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 
 import numpy as np
@@ -89,14 +90,19 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
     def fit(self, X, y=None):
         """Learn the crossing thresholds of each channel from the training windows."""
         spec = FEATURE_SETS.get(self.features)
-        if int(self.n_thresholds) < 1 or int(self.n_thresholds) != self.n_thresholds:
-            raise ParameterError(
-                f"n_thresholds must be a positive integer, got {self.n_thresholds}"
-            )
-        lo, hi = self.threshold_percentiles
+        n_thr = self.n_thresholds
+        if not isinstance(n_thr, numbers.Real) or isinstance(n_thr, bool) or not (
+            n_thr >= 1 and int(n_thr) == n_thr
+        ):
+            raise ParameterError(f"n_thresholds must be a positive integer, got {n_thr!r}")
+        try:
+            lo, hi = (float(v) for v in self.threshold_percentiles)
+        except (TypeError, ValueError):
+            lo = hi = float("nan")
         if not 0 <= lo < hi <= 100:
             raise ParameterError(
-                f"threshold_percentiles must satisfy 0 <= low < high <= 100, got {(lo, hi)}"
+                "threshold_percentiles must be two numbers with 0 <= low < high <= 100, "
+                f"got {self.threshold_percentiles!r}"
             )
         W = self._validate(X, reset=True)
         n_ch = W.shape[1]

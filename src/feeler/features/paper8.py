@@ -111,8 +111,8 @@ def threshold_crossings(x: np.ndarray, *, thresholds: np.ndarray) -> np.ndarray:
 
     Examples
     --------
-    >>> threshold_crossings(np.array([0.0, 2.0, 0.0]), thresholds=np.array([0.5, 1.5]))
-    array(4.)
+    >>> float(threshold_crossings(np.array([0.0, 2.0, 0.0]), thresholds=np.array([0.5, 1.5])))
+    4.0
     """
     levels = np.sort(np.asarray(thresholds, dtype=float).ravel())
     if levels.size == 0:

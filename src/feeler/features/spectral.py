@@ -61,15 +61,20 @@ def band_log_power(x: np.ndarray, *, n_bands: int = 8) -> np.ndarray:
 def spectral_centroid(x: np.ndarray) -> np.ndarray:
     """Power-weighted mean frequency, as a fraction of Nyquist (0 for a constant window)."""
     p = _power(x)
-    f = np.linspace(0.0, 1.0, p.shape[-1])
+    f = np.fft.rfftfreq(x.shape[-1]) * 2.0  # bin frequencies as fractions of Nyquist
     total = p.sum(axis=-1)
     return np.where(total > _EPS, (p * f).sum(axis=-1) / np.maximum(total, _EPS), 0.0)
 
 
 def spectral_flatness(x: np.ndarray) -> np.ndarray:
-    """Geometric over arithmetic mean of the power spectrum (1 = white noise, 0 = a tone)."""
-    p = _power(x)[..., 1:] + _EPS
-    return np.exp(np.mean(np.log(p), axis=-1)) / np.mean(p, axis=-1)
+    """Geometric over arithmetic mean of the power spectrum (1 = white noise, 0 = a tone).
+
+    A window with no power beyond DC (a constant) gives 0.
+    """
+    raw = _power(x)[..., 1:]
+    p = raw + _EPS
+    flat = np.exp(np.mean(np.log(p), axis=-1)) / np.mean(p, axis=-1)
+    return np.where(raw.sum(axis=-1) > 1e3 * _EPS, flat, 0.0)
 
 
 def rms(x: np.ndarray) -> np.ndarray:

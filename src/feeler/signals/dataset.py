@@ -91,7 +91,7 @@ class Dataset:
         out: dict[str, float] = {c: 0.0 for c in self.classes}
         for r in self.recordings:
             for s in r.segments:
-                out[s.label] += min(s.end_s, r.duration_s) - s.start_s
+                out[s.label] += max(0.0, min(s.end_s, r.duration_s) - s.start_s)
         return out
 
     def runs_per_class(self) -> dict[str, int]:

@@ -243,12 +243,14 @@ def read_csv(
     cols = [names.index(c) for c in wanted]
     tcol = names.index(time_column) if time_column in names else None
     use = cols + ([tcol] if tcol is not None else [])
+    with p.open() as fh:
+        fh.readline()
+        if not fh.readline().strip():
+            raise DataError(f"{p}: CSV file has a header but no rows")
     try:
         data = np.loadtxt(p, delimiter=",", skiprows=1, usecols=use, ndmin=2)
     except ValueError as exc:
         raise DataError(f"{p}: malformed CSV ({exc})") from None
-    if data.shape[0] == 0:
-        raise DataError(f"{p}: CSV file has a header but no rows")
     if tcol is not None:
         t = data[:, -1]
         data = data[:, :-1]

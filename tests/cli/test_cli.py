@@ -1,0 +1,138 @@
+"""The ``feeler`` command, called through ``main(argv)`` as the console script does."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from feeler.cli import main
+from feeler.signals import Recording, write_wav
+
+MINI = Path(__file__).resolve().parents[1] / "data" / "borealtc-mini"
+
+
+@pytest.fixture(scope="module")
+def tiny_folder(tmp_path_factory) -> Path:
+    """Two terrains, three runs each: quiet and loud noise at 400 Hz."""
+    root = tmp_path_factory.mktemp("tiny")
+    rng = np.random.default_rng(1)
+    for label, scale in (("quiet", 0.05), ("loud", 0.4)):
+        (root / label).mkdir()
+        for i in range(3):
+            rec = Recording(np.clip(rng.normal(0, scale, 400 * 6), -1, 0.99), 400.0, label=label)
+            write_wav(root / label / f"run{i}.wav", rec)
+    return root
+
+
+def test_evaluate_json_contract_on_borealtc(tmp_path, capsys):
+    out = tmp_path / "eval.json"
+    rc = main(["evaluate", "--data", str(MINI), "--window-s", "1.7", "--splits", "2",
+               "--protocol", "runs", "--json", str(out), "--no-progress", "--jobs", "1"])
+    assert rc == 0
+    d = json.loads(out.read_text())
+    for key in ("accuracy_mean", "accuracy_std", "classes", "confusion_percent", "protocol",
+                "window_s", "n_windows", "n_runs"):
+        assert key in d
+    assert d["protocol"] == "runs"
+    assert d["window_s"] == pytest.approx(1.7)
+    assert d["classes"] == ["ASPHALT", "FLOORING", "ICE", "SANDY_LOAM", "SNOW"]
+    assert d["n_runs"] == 10
+    assert d["n_windows"] == 10 * (3000 // 170)
+    pct = np.array(d["confusion_percent"])
+    assert pct.shape == (5, 5)
+    np.testing.assert_allclose(pct.sum(axis=1), 100.0, atol=1e-3)
+    assert 0.0 <= d["accuracy_mean"] <= 1.0
+    assert "split by run" in capsys.readouterr().out
+
+
+def test_evaluate_paper_protocol_separates_easy_data(tiny_folder, tmp_path):
+    out = tmp_path / "e.json"
+    rc = main(["evaluate", "--data", str(tiny_folder), "--window-s", "0.5", "--splits", "3",
+               "--protocol", "paper", "--json", str(out), "--no-progress", "--jobs", "1"])
+    assert rc == 0
+    d = json.loads(out.read_text())
+    assert d["protocol"] == "paper"
+    assert d["accuracy_mean"] > 0.95
+    assert d["n_windows"] == 2 * 3 * 12
+
+
+def test_features_csv_columns(tmp_path):
+    out = tmp_path / "f.csv"
+    rc = main(["features", "--data", str(MINI), "--window-s", "1.7", "--channels", "az,wz",
+               "--out", str(out)])
+    assert rc == 0
+    with out.open() as fh:
+        rows = list(csv.reader(fh))
+    names = ["mean", "variance", "skewness", "kurtosis", "moment5", "crossings",
+             "total_variation", "upper_spectrum"]
+    assert rows[0] == ["run_id", "label", "start_s", *[f"{c}__{n}" for c in ("az", "wz") for n in names]]
+    assert len(rows) == 1 + 10 * 17
+    assert rows[1][:3] == ["ASPHALT/01", "ASPHALT", "0.000000"]
+    # az at rest is gravity: the mean column of az holds about 9.8 m/s².
+    assert float(rows[1][3]) == pytest.approx(9.8, abs=0.5)
+
+
+def test_train_then_classify(tiny_folder, tmp_path):
+    model = tmp_path / "m.skops"
+    assert main(["train", "--data", str(tiny_folder), "--window-s", "0.5", "--out", str(model)]) == 0
+    rng = np.random.default_rng(7)
+    rec = Recording(np.clip(rng.normal(0, 0.4, 400 * 3), -1, 0.99), 400.0)
+    wav = tmp_path / "new.wav"
+    write_wav(wav, rec)
+    pred = tmp_path / "pred.csv"
+    assert main(["classify", str(model), str(wav), "--out", str(pred)]) == 0
+    with pred.open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 6
+    assert [r["label"] for r in rows] == ["loud"] * 6
+    assert float(rows[0]["p_loud"]) > 0.9
+
+
+def test_classify_refuses_other_rate(tiny_folder, tmp_path, capsys):
+    model = tmp_path / "m.skops"
+    main(["train", "--data", str(tiny_folder), "--window-s", "0.5", "--out", str(model)])
+    wav = tmp_path / "fast.wav"
+    write_wav(wav, Recording(np.zeros(8000), 8000.0))
+    assert main(["classify", str(model), str(wav)]) == 2
+    assert "8000 Hz, the model expects 400 Hz" in capsys.readouterr().err
+
+
+def test_dataset_info_json(tmp_path, capsys):
+    out = tmp_path / "info.json"
+    assert main(["dataset", "info", str(MINI), "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["n_runs"] == 10
+    assert d["classes"]["ICE"] == {"runs": 2, "seconds": pytest.approx(60.0)}
+    assert "SANDY_LOAM" in capsys.readouterr().out
+
+
+def test_dataset_convert_to_npz_round_trip(tmp_path):
+    out = tmp_path / "npz"
+    assert main(["dataset", "convert", str(MINI), "--out", str(out), "--channels", "az"]) == 0
+    files = sorted(out.rglob("*.npz"))
+    assert len(files) == 10
+    from feeler.signals import load_dataset
+
+    ds = load_dataset(out)
+    assert ds.classes == ["ASPHALT", "FLOORING", "ICE", "SANDY_LOAM", "SNOW"]
+    assert ds.channels == ("az",)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["evaluate", "--data", str(MINI), "--window-s", "100"], "longer than the recording"),
+        (["evaluate", "--data", str(MINI), "--window-s", "1", "--channels", "nope"], "unknown BorealTC channel"),
+        (["evaluate", "--data", "/no/such/place", "--window-s", "1"], "no such file or folder"),
+        (["evaluate", "--data", str(MINI), "--window-s", "-1"], "window_s must be > 0"),
+        (["evaluate", "--data", str(MINI), "--window-s", "1", "--model", "bogus"], "unknown model 'bogus'"),
+        (["classify", "/no/model.skops", "x.wav"], "no such model file"),
+    ],
+)
+def test_bad_input_exits_2_with_a_clear_message(argv, message, capsys):
+    assert main([*argv, *(["--no-progress"] if argv[0] == "evaluate" else [])]) == 2
+    assert message in capsys.readouterr().err

@@ -1,0 +1,19 @@
+"""scikit-learn's conformance suite over every estimator feeler ships.
+
+Add each new estimator (or a configuration that exercises a different code path) to
+``ESTIMATORS``; nothing else needs to change.
+"""
+
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from feeler.features import FeatureExtractor
+
+ESTIMATORS = [
+    FeatureExtractor(),
+    FeatureExtractor("rich", n_thresholds=5, threshold_percentiles=(5.0, 95.0)),
+]
+
+
+@parametrize_with_checks(ESTIMATORS)
+def test_sklearn_compatible(estimator, check):
+    check(estimator)

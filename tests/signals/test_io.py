@@ -1,0 +1,286 @@
+"""Readers and writers: WAV, CSV, NPZ and label sidecars."""
+
+import numpy as np
+import pytest
+
+from feeler.errors import DataError, ParameterError
+from feeler.signals import (
+    LabelSegment,
+    Recording,
+    labels_path,
+    read_csv,
+    read_labels,
+    read_npz,
+    read_recording,
+    read_wav,
+    write_labels,
+    write_npz,
+    write_wav,
+)
+
+# Largest round-trip error of each WAV sample type for values in [-1, 1): half a step.
+QUANTUM = {"uint8": 0.5 / 128, "int16": 0.5 / 2**15, "int32": 0.5 / 2**31 + 1e-15}
+TWO_LABELS = (LabelSegment(0.0, 0.5, "grass"), LabelSegment(0.5, 1.0, "gravel"))
+
+
+def _write_csv(path, header, rows):
+    lines = [",".join(header)] + [",".join(repr(float(v)) for v in row) for row in rows]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+# ---------------------------------------------------------------- WAV
+
+
+@pytest.mark.parametrize("n_channels", [1, 3])
+@pytest.mark.parametrize("dtype", ["uint8", "int16", "int32", "float32"])
+def test_wav_round_trip_within_quantisation(tmp_path, rng, dtype, n_channels):
+    x = rng.uniform(-0.99, 0.99, size=(n_channels, 400))
+    path = write_wav(tmp_path / "run.wav", Recording(x, 8000.0), dtype=dtype)
+    back = read_wav(path)
+    assert back.samples.shape == (n_channels, 400)
+    assert back.rate_hz == 8000.0
+    assert back.metadata["dtype"] == dtype
+    assert back.run_id == "run"
+    if dtype == "float32":
+        np.testing.assert_allclose(back.samples, x, rtol=1e-7, atol=0)
+    else:
+        err = np.abs(back.samples - x).max()
+        assert err <= QUANTUM[dtype]
+        assert err > 0  # integers really were written
+
+
+def test_wav_full_scale_and_clipping(tmp_path):
+    x = np.array([[-9.0, 0.0, 5.0, 20.0]])
+    back = read_wav(write_wav(tmp_path / "a.wav", Recording(x, 100.0), full_scale=10.0))
+    np.testing.assert_allclose(back.samples[0], [-0.9, 0.0, 0.5, 32767 / 32768], atol=1e-4)
+
+
+def test_write_wav_refuses_bad_arguments(tmp_path):
+    rec = Recording(np.zeros(10), 100.0)
+    with pytest.raises(ParameterError, match="dtype must be one of"):
+        write_wav(tmp_path / "a.wav", rec, dtype="int8")
+    with pytest.raises(ParameterError, match="full_scale must be > 0"):
+        write_wav(tmp_path / "a.wav", rec, full_scale=0.0)
+    with pytest.raises(DataError, match=r"integer rate, got 99\.5 Hz"):
+        write_wav(tmp_path / "a.wav", Recording(np.zeros(10), 99.5))
+
+
+@pytest.mark.parametrize("keep", [0.6, 0.02])
+def test_truncated_wav_names_the_file(tmp_path, rng, keep):
+    path = write_wav(tmp_path / "cut.wav", Recording(rng.uniform(-1, 1, (2, 1000)), 1000.0))
+    data = path.read_bytes()
+    path.write_bytes(data[: int(len(data) * keep)])
+    with pytest.raises(DataError, match=r"cut\.wav"):
+        read_wav(path)
+
+
+def test_wav_errors(tmp_path):
+    with pytest.raises(DataError, match=r"nope\.wav: no such file"):
+        read_wav(tmp_path / "nope.wav")
+    (tmp_path / "text.wav").write_text("not audio at all, just words")
+    with pytest.raises(DataError, match=r"text\.wav: not a readable WAV file"):
+        read_wav(tmp_path / "text.wav")
+    path = write_wav(tmp_path / "three.wav", Recording(np.zeros((3, 10)), 100.0))
+    with pytest.raises(DataError, match=r"expected 2 channel\(s\), found 3"):
+        read_wav(path, names=["a", "b"])
+    assert read_wav(path, names=["a", "b", "c"]).channels == ("a", "b", "c")
+
+
+def test_wav_label_and_sidecar(tmp_path):
+    single = write_wav(tmp_path / "one.wav", Recording(np.zeros(100), 100.0, label="ice"))
+    assert not labels_path(single).exists()  # one label over the whole run needs no sidecar
+    assert read_wav(single).segments == ()
+    assert read_wav(single, label="ice").label == "ice"
+
+    path = write_wav(tmp_path / "two.wav", Recording(np.zeros(100), 100.0, segments=TWO_LABELS))
+    assert labels_path(path).exists()
+    back = read_wav(path, label="ignored")  # the sidecar wins over the folder's label
+    assert back.segments == TWO_LABELS
+
+
+# ---------------------------------------------------------------- CSV
+
+
+def test_csv_with_time_column_infers_the_rate(tmp_path, rng):
+    x = rng.normal(size=(50, 2))
+    t = np.arange(50) / 200.0
+    rows = np.column_stack([x[:, 0], t, x[:, 1]])
+    path = _write_csv(tmp_path / "r.csv", ["ax", "time", "az"], rows)
+    rec = read_csv(path, label="snow")
+    assert rec.rate_hz == 200.0
+    assert rec.channels == ("ax", "az")
+    np.testing.assert_array_equal(rec.samples, x.T)
+    assert rec.label == "snow" and rec.run_id == "r"
+    assert rec.metadata["t0_s"] == 0.0
+    assert read_csv(path, channels=["az", "ax"]).channels == ("az", "ax")
+    assert read_csv(path, rate_hz=200.5).rate_hz == 200.5  # agrees within 1 %
+
+
+def test_csv_records_the_first_timestamp(tmp_path):
+    path = _write_csv(tmp_path / "r.csv", ["time", "a"], [[12.5, 1.0], [12.6, 2.0], [12.7, 3.0]])
+    rec = read_csv(path)
+    assert rec.metadata["t0_s"] == 12.5
+    assert rec.rate_hz == pytest.approx(10.0)
+
+
+def test_csv_without_time_column_needs_a_rate(tmp_path):
+    path = _write_csv(tmp_path / "r.csv", ["a", "b"], [[1, 2], [3, 4], [5, 6]])
+    with pytest.raises(DataError, match=r"r\.csv: no 'time' column; pass rate_hz"):
+        read_csv(path)
+    rec = read_csv(path, rate_hz=50.0)
+    assert rec.rate_hz == 50.0
+    np.testing.assert_array_equal(rec.samples, [[1, 3, 5], [2, 4, 6]])
+
+
+def test_csv_rate_disagreeing_with_time_column(tmp_path):
+    path = _write_csv(tmp_path / "r.csv", ["time", "a"], [[0, 1], [0.01, 2], [0.02, 3]])
+    with pytest.raises(DataError, match=r"rate_hz=50\.0 given but the time column says 100 Hz"):
+        read_csv(path, rate_hz=50.0)
+
+
+def test_csv_uneven_sampling(tmp_path):
+    t = [0.0, 0.01, 0.02, 0.03, 0.05, 0.06]
+    path = _write_csv(tmp_path / "r.csv", ["time", "a"], [[v, 0.0] for v in t])
+    with pytest.raises(DataError, match=r"uneven sampling: step 0\.02 s at row 5"):
+        read_csv(path)
+    assert read_csv(path, max_jitter=1.5).n_samples == 6
+
+
+@pytest.mark.parametrize("t", [[0.0, 0.01, 0.01, 0.02], [0.0, 0.01, 0.005, 0.02]])
+def test_csv_time_must_increase(tmp_path, t):
+    path = _write_csv(tmp_path / "r.csv", ["time", "a"], [[v, 0.0] for v in t])
+    with pytest.raises(DataError, match="time column 'time' must increase, it does not at row 3"):
+        read_csv(path)
+
+
+def test_csv_nan_sample(tmp_path):
+    (tmp_path / "r.csv").write_text("time,a\n0,1\n0.01,nan\n0.02,3\n")
+    with pytest.raises(DataError, match=r"r\.csv: samples must be finite"):
+        read_csv(tmp_path / "r.csv")
+
+
+def test_csv_unknown_channel(tmp_path):
+    path = _write_csv(tmp_path / "r.csv", ["time", "a", "b"], [[0, 1, 2], [0.1, 3, 4]])
+    with pytest.raises(DataError, match=r"unknown channel\(s\) zz; available: a, b"):
+        read_csv(path, channels=["a", "zz"])
+
+
+@pytest.mark.filterwarnings("ignore:loadtxt. input contained no data:UserWarning")
+def test_csv_empty_and_header_only_and_malformed(tmp_path):
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(DataError, match=r"empty\.csv: CSV file is empty"):
+        read_csv(tmp_path / "empty.csv")
+    (tmp_path / "head.csv").write_text("time,a\n")
+    with pytest.raises(DataError, match=r"head\.csv: CSV file has a header but no rows"):
+        read_csv(tmp_path / "head.csv")
+    (tmp_path / "one.csv").write_text("time,a\n0,1\n")
+    with pytest.raises(DataError, match="need at least 2 rows"):
+        read_csv(tmp_path / "one.csv")
+    (tmp_path / "bad.csv").write_text("time,a\n0,1\n0.1,oops\n")
+    with pytest.raises(DataError, match=r"bad\.csv: malformed CSV"):
+        read_csv(tmp_path / "bad.csv")
+    with pytest.raises(DataError, match="no such file"):
+        read_csv(tmp_path / "missing.csv")
+
+
+# ---------------------------------------------------------------- NPZ
+
+
+def test_npz_round_trip_with_segments_and_metadata(tmp_path, rng):
+    rec = Recording(
+        rng.normal(size=(2, 120)),
+        97.5,
+        channels=("ax", "az"),
+        segments=(LabelSegment(0.0, 0.6, "grass"), LabelSegment(0.7, 1.2, "tile")),
+        run_id="day1/run7",
+        metadata={"robot": "husky", "speed_mps": 0.4},
+    )
+    back = read_npz(write_npz(tmp_path / "r.npz", rec))
+    np.testing.assert_array_equal(back.samples, rec.samples)
+    assert back.rate_hz == 97.5
+    assert back.channels == ("ax", "az")
+    assert back.run_id == "day1/run7"
+    assert back.segments == rec.segments
+    assert back.metadata == {"robot": "husky", "speed_mps": 0.4, "format": "npz"}
+
+
+def test_npz_minimal_and_errors(tmp_path):
+    np.savez(tmp_path / "min.npz", samples=np.ones((1, 4)), rate_hz=10.0)
+    rec = read_npz(tmp_path / "min.npz", label="ice")
+    assert rec.run_id == "min" and rec.label == "ice" and rec.channels == ("ch0",)
+    np.savez(tmp_path / "norate.npz", samples=np.ones(4))
+    with pytest.raises(DataError, match=r"norate\.npz: NPZ file has no 'rate_hz' array"):
+        read_npz(tmp_path / "norate.npz")
+    (tmp_path / "junk.npz").write_bytes(b"\x00\x01garbage" * 10)
+    with pytest.raises(DataError, match=r"junk\.npz: not a readable NPZ file"):
+        read_npz(tmp_path / "junk.npz")
+    with pytest.raises(DataError, match="no such file"):
+        read_npz(tmp_path / "missing.npz")
+
+
+# ---------------------------------------------------------------- labels
+
+
+def test_labels_round_trip(tmp_path):
+    segs = (LabelSegment(0.0, 1.25, "a"), LabelSegment(1.25, 3.0, "b b"))
+    assert read_labels(write_labels(tmp_path / "x.labels.csv", segs)) == segs
+    assert labels_path(tmp_path / "run.wav") == tmp_path / "run.labels.csv"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("start,end,label\n0,1,a\n", "expected the header start_s,end_s,label"),
+        ("", "expected the header start_s,end_s,label, found an empty file"),
+        ("start_s,end_s,label\n0,1,a\n3,2,b\n", r"line 3: label segment must end after it starts"),
+        ("start_s,end_s,label\n0,x,a\n", "line 2: start_s and end_s must be numbers"),
+        ("start_s,end_s,label\n0,1\n", "line 2: expected 3 fields, found 2"),
+        ("start_s,end_s,label\n\n", "label file has no segments"),
+    ],
+)
+def test_bad_label_files(tmp_path, text, message):
+    path = tmp_path / "r.labels.csv"
+    path.write_text(text)
+    with pytest.raises(DataError, match=message):
+        read_labels(path)
+
+
+def test_missing_label_file(tmp_path):
+    with pytest.raises(DataError, match="cannot read label file"):
+        read_labels(tmp_path / "none.labels.csv")
+
+
+@pytest.mark.parametrize("suffix", [".wav", ".csv", ".npz"])
+def test_sidecar_is_read_automatically(tmp_path, suffix):
+    rec = Recording(np.zeros((1, 100)), 100.0, channels=("ch0",))
+    path = tmp_path / f"run{suffix}"
+    if suffix == ".wav":
+        write_wav(path, rec)
+    elif suffix == ".npz":
+        write_npz(path, rec)
+    else:
+        _write_csv(path, ["time", "ch0"], [[i / 100, 0.0] for i in range(100)])
+    write_labels(labels_path(path), TWO_LABELS)
+    back = read_recording(path, label="folder-label")
+    assert back.segments == TWO_LABELS
+
+
+def test_bad_sidecar_is_reported_by_the_reader(tmp_path):
+    path = write_wav(tmp_path / "run.wav", Recording(np.zeros(100), 100.0))
+    labels_path(path).write_text("start_s,end_s,label\n1,0,a\n")
+    with pytest.raises(DataError, match=r"run\.labels\.csv, line 2"):
+        read_wav(path)
+
+
+def test_read_recording_dispatch(tmp_path):
+    rec = Recording(np.vstack([np.zeros(10), np.ones(10)]), 100.0, channels=("a", "b"))
+    path = write_npz(tmp_path / "r.npz", rec)
+    sel = read_recording(path, channels=["b"])
+    assert sel.channels == ("b",)
+    np.testing.assert_array_equal(sel.samples, np.ones((1, 10)))
+    wav = read_recording(write_wav(tmp_path / "r.wav", rec), channels=["ch1"])
+    assert wav.channels == ("ch1",)
+    (tmp_path / "r.txt").write_text("1\n")
+    with pytest.raises(DataError, match=r"unknown recording format '\.txt'"):
+        read_recording(tmp_path / "r.txt")
