@@ -30,12 +30,36 @@ def tiny_folder(tmp_path_factory) -> Path:
 
 def test_evaluate_json_contract_on_borealtc(tmp_path, capsys):
     out = tmp_path / "eval.json"
-    rc = main(["evaluate", "--data", str(MINI), "--window-s", "1.7", "--splits", "2",
-               "--protocol", "runs", "--json", str(out), "--no-progress", "--jobs", "1"])
+    rc = main(
+        [
+            "evaluate",
+            "--data",
+            str(MINI),
+            "--window-s",
+            "1.7",
+            "--splits",
+            "2",
+            "--protocol",
+            "runs",
+            "--json",
+            str(out),
+            "--no-progress",
+            "--jobs",
+            "1",
+        ]
+    )
     assert rc == 0
     d = json.loads(out.read_text())
-    for key in ("accuracy_mean", "accuracy_std", "classes", "confusion_percent", "protocol",
-                "window_s", "n_windows", "n_runs"):
+    for key in (
+        "accuracy_mean",
+        "accuracy_std",
+        "classes",
+        "confusion_percent",
+        "protocol",
+        "window_s",
+        "n_windows",
+        "n_runs",
+    ):
         assert key in d
     assert d["protocol"] == "runs"
     assert d["window_s"] == pytest.approx(1.7)
@@ -51,8 +75,24 @@ def test_evaluate_json_contract_on_borealtc(tmp_path, capsys):
 
 def test_evaluate_paper_protocol_separates_easy_data(tiny_folder, tmp_path):
     out = tmp_path / "e.json"
-    rc = main(["evaluate", "--data", str(tiny_folder), "--window-s", "0.5", "--splits", "3",
-               "--protocol", "paper", "--json", str(out), "--no-progress", "--jobs", "1"])
+    rc = main(
+        [
+            "evaluate",
+            "--data",
+            str(tiny_folder),
+            "--window-s",
+            "0.5",
+            "--splits",
+            "3",
+            "--protocol",
+            "paper",
+            "--json",
+            str(out),
+            "--no-progress",
+            "--jobs",
+            "1",
+        ]
+    )
     assert rc == 0
     d = json.loads(out.read_text())
     assert d["protocol"] == "paper"
@@ -62,14 +102,38 @@ def test_evaluate_paper_protocol_separates_easy_data(tiny_folder, tmp_path):
 
 def test_features_csv_columns(tmp_path):
     out = tmp_path / "f.csv"
-    rc = main(["features", "--data", str(MINI), "--window-s", "1.7", "--channels", "az,wz",
-               "--out", str(out)])
+    rc = main(
+        [
+            "features",
+            "--data",
+            str(MINI),
+            "--window-s",
+            "1.7",
+            "--channels",
+            "az,wz",
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0
     with out.open() as fh:
         rows = list(csv.reader(fh))
-    names = ["mean", "variance", "skewness", "kurtosis", "moment5", "crossings",
-             "total_variation", "upper_spectrum"]
-    assert rows[0] == ["run_id", "label", "start_s", *[f"{c}__{n}" for c in ("az", "wz") for n in names]]
+    names = [
+        "mean",
+        "variance",
+        "skewness",
+        "kurtosis",
+        "moment5",
+        "crossings",
+        "total_variation",
+        "upper_spectrum",
+    ]
+    assert rows[0] == [
+        "run_id",
+        "label",
+        "start_s",
+        *[f"{c}__{n}" for c in ("az", "wz") for n in names],
+    ]
     assert len(rows) == 1 + 10 * 17
     assert rows[1][:3] == ["ASPHALT/01", "ASPHALT", "0.000000"]
     # az at rest is gravity: the mean column of az holds about 9.8 m/s².
@@ -78,7 +142,9 @@ def test_features_csv_columns(tmp_path):
 
 def test_train_then_classify(tiny_folder, tmp_path):
     model = tmp_path / "m.skops"
-    assert main(["train", "--data", str(tiny_folder), "--window-s", "0.5", "--out", str(model)]) == 0
+    assert (
+        main(["train", "--data", str(tiny_folder), "--window-s", "0.5", "--out", str(model)]) == 0
+    )
     rng = np.random.default_rng(7)
     rec = Recording(np.clip(rng.normal(0, 0.4, 400 * 3), -1, 0.99), 400.0)
     wav = tmp_path / "new.wav"
@@ -126,10 +192,16 @@ def test_dataset_convert_to_npz_round_trip(tmp_path):
     ("argv", "message"),
     [
         (["evaluate", "--data", str(MINI), "--window-s", "100"], "longer than the recording"),
-        (["evaluate", "--data", str(MINI), "--window-s", "1", "--channels", "nope"], "unknown BorealTC channel"),
+        (
+            ["evaluate", "--data", str(MINI), "--window-s", "1", "--channels", "nope"],
+            "unknown BorealTC channel",
+        ),
         (["evaluate", "--data", "/no/such/place", "--window-s", "1"], "no such file or folder"),
         (["evaluate", "--data", str(MINI), "--window-s", "-1"], "window_s must be > 0"),
-        (["evaluate", "--data", str(MINI), "--window-s", "1", "--model", "bogus"], "unknown model 'bogus'"),
+        (
+            ["evaluate", "--data", str(MINI), "--window-s", "1", "--model", "bogus"],
+            "unknown model 'bogus'",
+        ),
         (["classify", "/no/model.skops", "x.wav"], "no such model file"),
     ],
 )
