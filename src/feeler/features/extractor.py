@@ -14,6 +14,8 @@ from feeler.features.sets import FEATURE_SETS, FitState
 
 __all__ = ["FeatureExtractor", "as_windows"]
 
+_BLOCK_SAMPLES = 1 << 16
+
 
 def as_windows(X: np.ndarray) -> np.ndarray:
     """View 2-D input ``(n_windows, n_samples)`` as one channel ``(n_windows, 1, n_samples)``."""
@@ -133,8 +135,14 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
                 f"got windows with {W.shape[1]}"
             )
         spec = FEATURE_SETS.get(self.features)
-        F = spec.compute(W, FitState(self.thresholds_))
-        return F.reshape(F.shape[0], -1)
+        state = FitState(self.thresholds_)
+        # Blocks of 64 k samples (512 kB) keep every pass of the feature maths in cache.
+        block = max(1, _BLOCK_SAMPLES // (W.shape[1] * W.shape[2]))
+        out = np.empty((W.shape[0], W.shape[1] * len(spec.names)))
+        for i in range(0, W.shape[0], block):
+            F = spec.compute(W[i : i + block], state)
+            out[i : i + block] = F.reshape(F.shape[0], -1)
+        return out
 
     def get_feature_names_out(self, input_features=None) -> np.ndarray:
         """Names ``<channel>__<feature>`` in the column order of :meth:`transform`."""

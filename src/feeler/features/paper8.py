@@ -15,13 +15,16 @@ import numpy as np
 from feeler.errors import ParameterError
 
 __all__ = [
+    "central_moments",
     "kurtosis",
     "mean",
     "moment5",
     "skewness",
+    "standardise",
     "standardised_moments",
     "threshold_crossings",
     "total_variation",
+    "uniform_crossings",
     "upper_spectrum",
     "variance",
 ]
@@ -37,24 +40,43 @@ def variance(x: np.ndarray) -> np.ndarray:
     return np.var(x, axis=-1)
 
 
-def standardised_moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Skewness, excess kurtosis and fifth standardised moment in one pass.
+def central_moments(x: np.ndarray) -> tuple[np.ndarray, ...]:
+    r"""Mean and central moments :math:`m_2 \ldots m_5` of every window in one sweep.
 
-    The central moments :math:`m_k = \\frac{1}{W}\\sum_t (a(t) - \\bar a)^k` are computed with
-    shared products (no ``**``), then :math:`m_3/m_2^{3/2}`, :math:`m_4/m_2^2 - 3` and
-    :math:`m_5/m_2^{5/2}`. A constant window gives zeros: :math:`m_2` at or below the
-    rounding error of the mean, :math:`(10^{-14} \\max_t |a(t)|)^2`, counts as zero (the test
-    ``scipy.stats`` uses), so a constant such as 0.1, whose mean is not exact in floating
-    point, is not mistaken for a two-valued signal.
+    :math:`m_k = \frac{1}{W}\sum_t (a(t) - \bar a)^k`, with shared products and ``einsum``
+    reductions (no ``**`` and one temporary in all).
+
+    Returns
+    -------
+    mean, m2, m3, m4, m5 : ndarray, shape (...)
     """
-    d = x - np.mean(x, axis=-1, keepdims=True)
-    d2 = d * d
-    m2 = np.mean(d2, axis=-1)
-    d3 = d2 * d
-    m3 = np.mean(d3, axis=-1)
-    m4 = np.mean(d2 * d2, axis=-1)
-    m5 = np.mean(d3 * d2, axis=-1)
-    scale = 1e-14 * np.max(np.abs(x), axis=-1)
+    shape = x.shape[:-1]
+    flat = x.reshape(-1, x.shape[-1])
+    n = flat.shape[-1]
+    mu = flat.mean(axis=-1)
+    d = flat - mu[:, None]
+    p = d * d
+    m2 = p.sum(axis=-1) / n
+    m3 = np.einsum("ij,ij->i", p, d) / n
+    p *= p
+    m4 = p.sum(axis=-1) / n
+    p *= d
+    m5 = p.sum(axis=-1) / n
+    return tuple(v.reshape(shape) for v in (mu, m2, m3, m4, m5))
+
+
+def standardise(
+    mu: np.ndarray, m2: np.ndarray, m3: np.ndarray, m4: np.ndarray, m5: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Skewness :math:`m_3/m_2^{3/2}`, excess kurtosis :math:`m_4/m_2^2 - 3` and
+    :math:`m_5/m_2^{5/2}` from central moments.
+
+    A constant window gives zeros: :math:`m_2` at or below the rounding error of the mean,
+    :math:`(10^{-14} |\bar a|)^2`, counts as zero (as ``scipy.stats`` tests it), so a constant
+    such as 0.1, whose mean is not exact in floating point, is not mistaken for a two-valued
+    signal.
+    """
+    scale = 1e-14 * np.abs(mu)
     ok = m2 > scale * scale
     s = np.sqrt(np.where(ok, m2, 1.0))
     s2 = s * s
@@ -62,6 +84,11 @@ def standardised_moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     kurt = np.where(ok, m4 / (s2 * s2) - 3.0, 0.0)
     mom5 = np.where(ok, m5 / (s2 * s2 * s), 0.0)
     return skew, kurt, mom5
+
+
+def standardised_moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Skewness, excess kurtosis and fifth standardised moment (see :func:`standardise`)."""
+    return standardise(*central_moments(x))
 
 
 def skewness(x: np.ndarray) -> np.ndarray:
@@ -121,6 +148,32 @@ def threshold_crossings(x: np.ndarray, *, thresholds: np.ndarray) -> np.ndarray:
     return np.abs(np.diff(k, axis=-1)).sum(axis=-1).astype(float)
 
 
+def uniform_crossings(x: np.ndarray, *, low: float, step: float, n_levels: int) -> np.ndarray:
+    r"""Feature 6 for uniformly spaced levels :math:`L_j = \mathrm{low} + j\,\mathrm{step}`.
+
+    Same count as :func:`threshold_crossings` with those levels, but the number of levels at
+    or below a sample is computed arithmetically,
+    :math:`k(t) = \mathrm{clip}(\lfloor (a(t) - \mathrm{low})/\mathrm{step} \rfloor + 1, 0, n)`,
+    which is several times faster than a search. A sample within rounding error of a level
+    may be counted on either side of it.
+
+    Examples
+    --------
+    >>> float(uniform_crossings(np.array([0.0, 2.0, 0.0]), low=0.5, step=1.0, n_levels=2))
+    4.0
+    """
+    if step <= 0 or n_levels < 1:
+        raise ParameterError(f"need step > 0 and n_levels >= 1, got step={step}, n_levels={n_levels}")
+    k = np.subtract(x, low)
+    k *= 1.0 / step
+    np.floor(k, out=k)
+    k += 1.0
+    np.clip(k, 0.0, float(n_levels), out=k)
+    d = np.diff(k, axis=-1)
+    np.abs(d, out=d)
+    return d.sum(axis=-1)
+
+
 def total_variation(x: np.ndarray) -> np.ndarray:
     """Feature 7, the total variation :math:`\\sum_{t=1}^{W-1} |a(t) - a(t+1)|`."""
     return np.abs(np.diff(x, axis=-1)).sum(axis=-1)
@@ -131,9 +184,10 @@ def upper_spectrum(x: np.ndarray) -> np.ndarray:
 
     With :math:`A(f) = |\\mathrm{rfft}(a)(f)| / W` over the :math:`W/2 + 1` one-sided bins,
     the feature is the sum of :math:`A` over the upper half of the bins (from bin
-    :math:`\\lfloor (W/2+1)/2 \\rfloor` to Nyquist). Dividing by :math:`W` makes the value
-    comparable between window lengths for a stationary signal's amplitude.
+    :math:`\\lfloor (W/2+1)/2 \\rfloor` to Nyquist). Dividing by :math:`W` puts a sinusoid of
+    amplitude :math:`c` at a bin's frequency at height :math:`c/2` whatever the window length.
     """
     n = x.shape[-1]
-    amp = np.abs(np.fft.rfft(x, axis=-1)) / n
-    return amp[..., amp.shape[-1] // 2 :].sum(axis=-1)
+    spec = np.fft.rfft(x, axis=-1)
+    upper = spec[..., spec.shape[-1] // 2 :]
+    return np.abs(upper).sum(axis=-1) / n

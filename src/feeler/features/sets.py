@@ -31,7 +31,7 @@ class FitState:
     Attributes
     ----------
     thresholds : ndarray, shape (n_channels, n_thresholds)
-        Crossing levels per channel (feature 6 of the paper).
+        Crossing levels per channel (feature 6 of the paper), uniformly spaced.
     """
 
     thresholds: np.ndarray
@@ -73,9 +73,12 @@ PAPER8_NAMES = (
 
 
 def _crossings(x: np.ndarray, state: FitState) -> np.ndarray:
+    th = state.thresholds
+    n = th.shape[1]
+    step = (th[:, -1] - th[:, 0]) / (n - 1) if n > 1 else np.ones(len(th))
     return np.stack(
         [
-            paper8.threshold_crossings(x[:, c], thresholds=state.thresholds[c])
+            paper8.uniform_crossings(x[:, c], low=th[c, 0], step=float(step[c]), n_levels=n)
             for c in range(x.shape[1])
         ],
         axis=1,
@@ -85,11 +88,12 @@ def _crossings(x: np.ndarray, state: FitState) -> np.ndarray:
 @feature_set("paper8", names=PAPER8_NAMES)
 def _paper8(x: np.ndarray, state: FitState) -> np.ndarray:
     """The eight features of Giguère & Dudek (ICRA 2009)."""
-    skew, kurt, mom5 = paper8.standardised_moments(x)
+    mu, m2, m3, m4, m5 = paper8.central_moments(x)
+    skew, kurt, mom5 = paper8.standardise(mu, m2, m3, m4, m5)
     return np.stack(
         [
-            paper8.mean(x),
-            paper8.variance(x),
+            mu,
+            m2,
             skew,
             kurt,
             mom5,
