@@ -1,6 +1,8 @@
-"""One module per paper: each runs its experiments and writes tables, figures and a report."""
+"""One module per paper: each runs its experiments and writes tables, figures and a report.
 
-from feeler.reproduce import giguere2009
+``feeler.reproduce.giguere2009`` — the rod sensor (Giguère & Dudek, ICRA 2009).
+"""
+
 from feeler.reproduce.report import Report
 
-__all__ = ["Report", "giguere2009"]
+__all__ = ["Report"]
