@@ -1,0 +1,307 @@
+"""Synthetic rod-sensor recordings and datasets like those of Giguère & Dudek (ICRA 2009).
+
+Every run has its own seed, derived from the dataset seed, the surface name and the run
+number (``SeedSequence(seed, spawn_key=(crc32(surface), run))``), so a run's samples do not
+change when other surfaces or runs are added.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import zlib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from feeler.errors import ParameterError
+from feeler.signals import LabelSegment, Recording, write_wav
+from feeler.synth.presets import GIGUERE2009_SURFACES, SurfacePreset, get_preset
+from feeler.synth.rod import RodParameters, as_generator, simulate_rod
+
+__all__ = [
+    "run_seed",
+    "synth_rod_dataset",
+    "synth_rod_recording",
+    "synth_rod_sequence",
+    "write_rod_dataset",
+]
+
+logger = logging.getLogger(__name__)
+
+CHANNELS = ("accel",)
+
+
+def _seed_info(rng: Any) -> dict[str, Any]:
+    if isinstance(rng, int | np.integer) and not isinstance(rng, bool):
+        return {"seed": int(rng)}
+    ss = rng if isinstance(rng, np.random.SeedSequence) else getattr(
+        getattr(rng, "bit_generator", None), "seed_seq", None)
+    if isinstance(ss, np.random.SeedSequence):
+        entropy = ss.entropy
+        return {
+            "seed": int(entropy) if isinstance(entropy, int) else None,
+            "spawn_key": [int(k) for k in ss.spawn_key],
+        }
+    return {"seed": None}
+
+
+def _check_number(name: str, value: Any, *, minimum: float, strict: bool) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v) or (v <= minimum if strict else v < minimum):
+        raise ParameterError(f"{name} must be {'>' if strict else '>='} {minimum:g}, got {value}")
+    return v
+
+
+def synth_rod_recording(
+    surface: str | SurfacePreset,
+    duration_s: float,
+    *,
+    rng: np.random.Generator | np.random.SeedSequence | int,
+    run_id: str | None = None,
+    difficulty: float = 1.0,
+    rate_hz: float = 4000.0,
+    speed_mps: float = 0.7,
+    bits: int | None = 8,
+    rod: RodParameters | None = None,
+) -> Recording:
+    """One synthetic run of the rod sensor over one surface.
+
+    Parameters
+    ----------
+    surface : str or SurfacePreset
+        Surface name (see :data:`ROD_PRESETS`) or its parameters; its name is the label.
+    duration_s : float
+        Length, s.
+    rng : numpy.random.Generator, SeedSequence or int
+        Randomness; an int or SeedSequence seeds a new Generator.
+    run_id : str, optional
+        Default ``"<surface>/run"``.
+    difficulty, rate_hz, speed_mps, bits, rod
+        As for :func:`feeler.synth.rod_signal`.
+
+    Returns
+    -------
+    Recording
+        One channel ``"accel"`` of full-scale fractions, labelled ``surface``; ``metadata``
+        holds the parameters the run used (``preset``, ``rod``, ``speed_mps``, ...) and the
+        seed.
+    """
+    preset = get_preset(surface)
+    duration_s = _check_number("duration_s", duration_s, minimum=0, strict=True)
+    rate_hz = _check_number("rate_hz", rate_hz, minimum=0, strict=True)
+    speed_mps = _check_number("speed_mps", speed_mps, minimum=0, strict=True)
+    difficulty = _check_number("difficulty", difficulty, minimum=0, strict=False)
+    n = int(round(duration_s * rate_hz))
+    if n < 1:
+        raise ParameterError(f"duration_s={duration_s} is shorter than one sample at {rate_hz} Hz")
+    x, info = simulate_rod(
+        [(preset, n)], rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
+        difficulty=difficulty, bits=bits, rod=rod or RodParameters(),
+    )
+    rid = run_id or f"{preset.name}/run"
+    meta = {
+        "generator": "feeler.synth",
+        "surface": preset.name,
+        "difficulty": difficulty,
+        "bits": bits,
+        "preset": info["presets"][0],
+        "rod": info["rod"],
+        "speed_mps": info["speed_mps"],
+        "offset_mps2": info["offset_mps2"],
+        **_seed_info(rng),
+    }
+    return Recording(
+        samples=x[np.newaxis, :], rate_hz=rate_hz, channels=CHANNELS, label=preset.name,
+        run_id=rid, source=f"synth:{rid}", metadata=meta,
+    )
+
+
+def run_seed(seed: int, surface: str, run: int) -> np.random.SeedSequence:
+    """The seed of one run of a synthetic dataset: stable per (seed, surface, run)."""
+    return np.random.SeedSequence(int(seed), spawn_key=(zlib.crc32(surface.encode()), int(run)))
+
+
+def _check_dataset_args(
+    seconds_per_class: Any, runs_per_class: Any, surfaces: Sequence[str], seed: Any
+) -> tuple[float, int, tuple[str, ...]]:
+    secs = _check_number("seconds_per_class", seconds_per_class, minimum=0, strict=True)
+    if isinstance(runs_per_class, bool) or not isinstance(runs_per_class, int | np.integer):
+        raise ParameterError(f"runs_per_class must be an integer >= 1, got {runs_per_class!r}")
+    if runs_per_class < 1:
+        raise ParameterError(f"runs_per_class must be >= 1, got {runs_per_class}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ParameterError(f"seed must be an integer >= 0, got {seed!r}")
+    if isinstance(surfaces, str):
+        surfaces = (surfaces,)
+    names = tuple(surfaces)
+    if not names:
+        raise ParameterError("surfaces must name at least one surface, got none")
+    for name in names:
+        get_preset(name)  # raises, listing the valid names
+    if len(set(names)) != len(names):
+        raise ParameterError(f"surfaces must not repeat, got {list(names)}")
+    return secs, int(runs_per_class), names
+
+
+def synth_rod_dataset(
+    *,
+    seconds_per_class: float = 60.0,
+    runs_per_class: int = 4,
+    surfaces: Sequence[str] = GIGUERE2009_SURFACES,
+    seed: int = 0,
+    difficulty: float = 1.0,
+    rate_hz: float = 4000.0,
+    speed_mps: float = 0.7,
+    bits: int | None = 8,
+) -> list[Recording]:
+    """A labelled rod-sensor dataset: ``runs_per_class`` runs of every surface.
+
+    Each run lasts ``seconds_per_class / runs_per_class`` and draws its own parameters (see
+    ``difficulty``); run ids are ``"<surface>/runNN"``.
+
+    Returns
+    -------
+    list of Recording
+        Surfaces in the order given, runs in order.
+
+    Raises
+    ------
+    ParameterError
+        For non-positive seconds, ``runs_per_class < 1``, a negative seed or an unknown surface.
+    """
+    secs, runs, names = _check_dataset_args(seconds_per_class, runs_per_class, surfaces, seed)
+    recs = []
+    for name in names:
+        for run in range(runs):
+            rec = synth_rod_recording(
+                name, secs / runs, rng=run_seed(seed, name, run), run_id=f"{name}/run{run:02d}",
+                difficulty=difficulty, rate_hz=rate_hz, speed_mps=speed_mps, bits=bits,
+            )
+            recs.append(rec)
+        logger.debug("synthesised %d runs of %s", runs, name)
+    return recs
+
+
+def write_rod_dataset(
+    out_dir: str | os.PathLike,
+    *,
+    seconds_per_class: float = 60.0,
+    runs_per_class: int = 4,
+    seed: int = 0,
+    difficulty: float = 1.0,
+    surfaces: Sequence[str] = GIGUERE2009_SURFACES,
+) -> Path:
+    """Write a synthetic dataset as ``<out_dir>/<surface>/runNN.wav`` (unsigned 8-bit WAV).
+
+    The samples are 8-bit levels already, so the files hold them exactly. A ``manifest.json``
+    beside the class folders records the arguments and each run's parameters.
+
+    Returns
+    -------
+    Path
+        ``out_dir``.
+    """
+    _check_dataset_args(seconds_per_class, runs_per_class, surfaces, seed)
+    out = Path(out_dir)
+    recs = synth_rod_dataset(
+        seconds_per_class=seconds_per_class, runs_per_class=runs_per_class, surfaces=surfaces,
+        seed=seed, difficulty=difficulty,
+    )
+    manifest: dict[str, Any] = {
+        "generator": "feeler.synth.write_rod_dataset",
+        "seconds_per_class": float(seconds_per_class),
+        "runs_per_class": int(runs_per_class),
+        "seed": int(seed),
+        "difficulty": float(difficulty),
+        "rate_hz": recs[0].rate_hz,
+        "runs": {},
+    }
+    for rec in recs:
+        path = out / f"{rec.run_id}.wav"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_wav(path, rec, dtype="uint8")
+        manifest["runs"][rec.run_id] = dict(rec.metadata)
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=1, default=float))
+    logger.info("wrote %d synthetic runs to %s", len(recs), out)
+    return out
+
+
+def synth_rod_sequence(
+    surfaces_and_durations: Sequence[tuple[str | SurfacePreset, float]],
+    *,
+    rng: np.random.Generator | np.random.SeedSequence | int,
+    run_id: str = "sequence",
+    difficulty: float = 1.0,
+    rate_hz: float = 4000.0,
+    speed_mps: float = 0.7,
+    bits: int | None = 8,
+    rod: RodParameters | None = None,
+) -> Recording:
+    """One continuous drive that crosses from one surface to the next.
+
+    The rod, its speed process and its sensor are shared by the whole drive; each stretch has
+    its own surface profile and parameters. Useful to test transition detection.
+
+    Parameters
+    ----------
+    surfaces_and_durations : sequence of (surface, duration_s)
+        Surfaces in driving order and the time spent on each.
+
+    Returns
+    -------
+    Recording
+        One ``"accel"`` channel with one :class:`~feeler.signals.LabelSegment` per stretch.
+
+    Examples
+    --------
+    >>> rec = synth_rod_sequence([("grass", 0.5), ("paving", 0.25)], rng=0)
+    >>> [(s.label, s.end_s) for s in rec.segments]
+    [('grass', 0.5), ('paving', 0.75)]
+    """
+    items = list(surfaces_and_durations)
+    if not items:
+        raise ParameterError("surfaces_and_durations must hold at least one (surface, seconds)")
+    rate_hz = _check_number("rate_hz", rate_hz, minimum=0, strict=True)
+    speed_mps = _check_number("speed_mps", speed_mps, minimum=0, strict=True)
+    difficulty = _check_number("difficulty", difficulty, minimum=0, strict=False)
+    segments, labels, bounds = [], [], [0]
+    for i, item in enumerate(items):
+        try:
+            surface, seconds = item
+        except (TypeError, ValueError):
+            raise ParameterError(
+                f"item {i} must be a (surface, duration_s) pair, got {item!r}"
+            ) from None
+        preset = get_preset(surface)
+        seconds = _check_number(f"duration_s of item {i}", seconds, minimum=0, strict=True)
+        bounds.append(int(round(bounds[-1] + seconds * rate_hz)))
+        count = bounds[-1] - bounds[-2]
+        if count < 1:
+            raise ParameterError(f"item {i} ({preset.name}) is shorter than one sample")
+        segments.append((preset, count))
+        labels.append(preset.name)
+    x, info = simulate_rod(
+        segments, rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
+        difficulty=difficulty, bits=bits, rod=rod or RodParameters(),
+    )
+    segs = tuple(
+        LabelSegment(a / rate_hz, b / rate_hz, lab)
+        for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)
+    )
+    meta = {
+        "generator": "feeler.synth", "difficulty": difficulty, "bits": bits,
+        "presets": info["presets"], "rod": info["rod"], "speed_mps": info["speed_mps"],
+        "offset_mps2": info["offset_mps2"], **_seed_info(rng),
+    }
+    return Recording(
+        samples=x[np.newaxis, :], rate_hz=rate_hz, channels=CHANNELS, segments=segs,
+        run_id=run_id, source=f"synth:{run_id}", metadata=meta,
+    )

@@ -1,0 +1,462 @@
+"""The rod-tip accelerometer: contact dynamics, resonance and an 8-bit ADC.
+
+Model (after Giguère & Dudek, "Surface identification using simple contact dynamics for mobile
+robots", ICRA 2009): an aluminium rod is dragged at about 40° to the ground; a single-axis
+accelerometer at its tip reads the vertical (sagittal) acceleration, sampled at 4 kHz, 8 bit.
+
+1. **Drag.** The speed is ``v(t) = v_run exp(σ_v u(t) - σ_v²/2)`` with ``u`` a unit-variance
+   first-order (Ornstein–Uhlenbeck) process of correlation time ``speed_corr_s``; the distance
+   travelled ``x(t) = ∫ v dt`` maps the surface profile ``h(x)`` onto time.
+2. **Tip geometry.** The tip is a ball of radius ``r``; it rides on the morphological dilation
+   of the profile (:func:`feeler.synth.profiles.tip_envelope`).
+3. **Ground compliance.** Soft ground low-passes the contact height (second-order Butterworth
+   at ``compliance_hz``).
+4. **Contact and flight.** The rod presses the tip down with at most ``preload_mps2``. Where the
+   ground falls away faster than that, the tip flies ballistically and lands with an impact
+   (restitution ``e``): :func:`ballistic_contact`.
+5. **Contact bandwidth.** The tip acceleration ``ÿ`` is low-passed at ``contact_hz`` (a soft
+   contact spreads a shock).
+6. **Rod resonance.** The accelerometer sees the tip through a damped second-order resonance
+   (base-excitation transmissibility) ``H(s) = (2ζω₀ s + ω₀²) / (s² + 2ζω₀ s + ω₀²)``
+   whose frequency drifts slowly within a run (grip and angle of a hand-held rod change).
+7. **Sensor.** Anti-alias low-pass, decimation to ``rate_hz``, white noise, a per-run offset,
+   scaling by the full scale, clipping and quantisation to ``bits`` bits: values are full-scale
+   fractions ``k / 2^(bits-1)`` in ``[-1, 1)``, as a sound-card ADC.
+
+Everything before the decimation runs at ``oversample × rate_hz`` so that impacts do not
+alias. Step 4 is sequential by nature and is a tight per-sample loop (about 0.2 µs per sample);
+the rest is vectorised (``scipy.signal`` filters, FFTs, a morphological dilation). Ten
+surfaces × 60 s take about 5 s on one core.
+
+The paper gives no rod or surface parameters: the values here are plausible magnitudes, tuned
+so that the paper's features and network give results like its Table I (see
+:mod:`feeler.synth.presets`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+import numpy as np
+from scipy import signal
+
+from feeler.errors import ParameterError
+from feeler.synth.presets import SurfacePreset, effective_preset, get_preset
+from feeler.synth.profiles import surface_profile, tip_envelope
+from feeler.synth.sensor import drifting_resonance, lowpass, quantize
+
+__all__ = [
+    "RodParameters",
+    "as_generator",
+    "ballistic_contact",
+    "drag_speed",
+    "lognormal_process",
+    "rod_signal",
+    "simulate_rod",
+]
+
+_G = 9.81  # m/s²
+
+
+@dataclass(frozen=True)
+class RodParameters:
+    """The rod, its accelerometer and the way it is dragged (shared by all surfaces).
+
+    Parameters
+    ----------
+    tip_radius_m : float
+        Radius of the rounded tip, m.
+    preload_mps2 : float
+        Largest downward acceleration the rod can give its tip (gravity and elastic preload over
+        the effective tip mass), m/s².
+    resonance_hz, damping_ratio : float
+        The rod's tip resonance ``f₀`` and damping ratio ``ζ``.
+    resonance_variation : float
+        Relative RMS drift of ``f₀`` within a run (the grip and the angle of a hand-held rod
+        change), with the correlation time ``speed_corr_s``; multiplied by ``difficulty``.
+    sensor_bandwidth_hz : float
+        Anti-alias (accelerometer) bandwidth, Hz; capped at 0.45 × the output rate.
+    noise_rms_mps2 : float
+        White accelerometer noise, m/s² RMS.
+    full_scale_mps2 : float
+        Acceleration that maps to full scale (1.0), m/s².
+    speed_variation : float
+        Relative RMS of the slow random speed variation within a run; multiplied by
+        ``difficulty``.
+    speed_corr_s : float
+        Correlation time of that variation, s.
+    max_climb_mps : float
+        Largest upward velocity the ground can give the tip (see :func:`ballistic_contact`), m/s.
+    offset_rms_mps2 : float
+        RMS of a run's constant offset (gravity projection, ADC bias) at difficulty 1, m/s².
+    oversample : int
+        Simulation rate as a multiple of the output rate.
+    spacing_m : float
+        Sample spacing of the surface profile, m.
+    lead_in_s : float
+        Simulated and discarded before the first sample, so filters have settled, s.
+    """
+
+    tip_radius_m: float = 3e-3
+    preload_mps2: float = 3.0 * _G
+    resonance_hz: float = 450.0
+    resonance_variation: float = 0.08
+    damping_ratio: float = 0.05
+    sensor_bandwidth_hz: float = 1500.0
+    noise_rms_mps2: float = 0.3
+    full_scale_mps2: float = 250.0
+    speed_variation: float = 0.12
+    speed_corr_s: float = 0.3
+    max_climb_mps: float = 0.15
+    offset_rms_mps2: float = 0.3
+    oversample: int = 2
+    spacing_m: float = 1e-4
+    lead_in_s: float = 0.05
+
+    def __post_init__(self) -> None:
+        for key in (
+            "tip_radius_m", "preload_mps2", "resonance_hz", "sensor_bandwidth_hz",
+            "full_scale_mps2", "speed_corr_s", "spacing_m", "max_climb_mps",
+        ):
+            _require(key, getattr(self, key), lambda v: v > 0, "> 0")
+        for key in (
+            "noise_rms_mps2", "speed_variation", "offset_rms_mps2", "lead_in_s",
+            "resonance_variation",
+        ):
+            _require(key, getattr(self, key), lambda v: v >= 0, ">= 0")
+        _require("damping_ratio", self.damping_ratio, lambda v: 0 < v < 1, "in (0, 1)")
+        if not isinstance(self.oversample, int | np.integer) or self.oversample < 1:
+            raise ParameterError(f"oversample must be an integer >= 1, got {self.oversample!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as a plain dict."""
+        return asdict(self)
+
+
+def _require(key: str, value: Any, ok: Any, what: str) -> None:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{key} must be a number, got {value!r}") from None
+    if not math.isfinite(v) or not ok(v):
+        raise ParameterError(f"{key} must be {what}, got {value}")
+
+
+def as_generator(rng: np.random.Generator | int | np.random.SeedSequence) -> np.random.Generator:
+    """``rng`` itself, or a new Generator seeded by an int or a SeedSequence."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if isinstance(rng, np.random.SeedSequence) or (
+        isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng >= 0
+    ):
+        return np.random.default_rng(rng)
+    raise ParameterError(
+        f"rng must be a numpy.random.Generator, a SeedSequence or an int >= 0, got {rng!r}"
+    )
+
+
+def lognormal_process(
+    n: int, *, rate_hz: float, sigma: float, corr_s: float, rng: np.random.Generator
+) -> np.ndarray:
+    """A slowly varying positive factor with mean 1, shape ``(n,)``.
+
+    ``exp(sigma u - sigma² / 2)`` where ``u`` is a stationary AR(1) (discretised
+    Ornstein–Uhlenbeck) process ``u_t = a u_{t-1} + sqrt(1 - a²) w_t``,
+    ``a = exp(-1 / (corr_s rate_hz))``, started in its stationary distribution.
+    """
+    a = math.exp(-1.0 / (corr_s * rate_hz))
+    w = rng.standard_normal(n + 1)
+    u, _ = signal.lfilter([math.sqrt(1.0 - a * a)], [1.0, -a], w[1:], zi=[a * w[0]])
+    return np.exp(sigma * u - 0.5 * sigma**2)
+
+
+def drag_speed(
+    n: int,
+    *,
+    rate_hz: float,
+    speed_mps: float,
+    variation: float,
+    corr_s: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Drag speed with slow random variation, m/s, shape ``(n,)``.
+
+    ``v = speed_mps * m(t)`` with ``m`` a :func:`lognormal_process` of spread ``variation`` and
+    correlation time ``corr_s``, so the mean speed is ``speed_mps``.
+    """
+    return speed_mps * lognormal_process(
+        n, rate_hz=rate_hz, sigma=variation, corr_s=corr_s, rng=rng
+    )
+
+
+def ballistic_contact(
+    h_m: np.ndarray,
+    *,
+    dt_s: float,
+    preload_mps2: float,
+    restitution: float = 0.0,
+    max_climb_mps: float | None = None,
+) -> np.ndarray:
+    """Tip height over a moving ground that it may leave and land on again.
+
+    Discrete contact/flight dynamics with step ``dt``: the free tip follows
+    ``y_t = 2 y_{t-1} - y_{t-2} - a dt²`` (constant downward acceleration ``a = preload``). If the
+    ground ``h_t`` is at or above that, the ground carries the tip (``y_t = h_t``); otherwise the
+    tip is in flight. On landing the tip rebounds with ``e`` times its velocity relative to the
+    ground. Thus ``y = h`` where the tip can follow, and flights over every drop steeper than the
+    preload allows: a crack, the back of a stone, a rough peak. The ground can give the tip an
+    upward velocity of at most ``max_climb_mps``: on a steep edge the rod bends and the tip slows
+    down instead of being thrown up at the full geometric rate ``speed × slope``.
+
+    This is a per-sample loop (it is sequential by nature) kept tight on Python floats:
+    about 0.2 µs per sample.
+
+    Parameters
+    ----------
+    h_m : ndarray, shape (n,)
+        Ground height under the tip, m, at time steps ``dt_s``.
+    dt_s : float
+        Time step, s.
+    preload_mps2 : float
+        Largest downward acceleration of the tip, m/s².
+    restitution : float
+        Coefficient of restitution ``e`` in [0, 1).
+    max_climb_mps : float, optional
+        Largest upward tip velocity the ground can impart, m/s; default unlimited.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Tip height, m; ``>= h_m`` everywhere.
+
+    Examples
+    --------
+    A 1 mm step down at 1 kHz with a 1 g preload: the tip falls ``g t²/2`` and is in flight for
+    13 samples (``sqrt(2 mm / g) = 14.3 ms``).
+
+    >>> h = np.r_[np.zeros(10), -1e-3 * np.ones(30)]
+    >>> y = ballistic_contact(h, dt_s=1e-3, preload_mps2=9.81)
+    >>> int((y > h).sum())
+    13
+    """
+    h = np.asarray(h_m, dtype=float)
+    n = h.shape[0]
+    if n < 3:
+        return h.copy()
+    c = preload_mps2 * dt_s * dt_s
+    e = float(restitution)
+    vcap = np.inf if max_climb_mps is None else float(max_climb_mps) * dt_s
+    hl = h.tolist()
+    out = [0.0] * n
+    out[0], out[1] = hl[0], hl[1]
+    y2, y1, gprev = hl[0], hl[1], hl[1]
+    flying = False
+    for i in range(2, n):
+        g = hl[i]
+        free = 2.0 * y1 - y2 - c
+        if g >= free:  # the ground carries the tip
+            v = g - gprev  # per step
+            if flying:  # impact: rebound relative to the ground
+                v += e * (v - (free - y1))
+            y2 = g - (v if v < vcap else vcap)
+            y1 = g
+            flying = False
+        else:
+            y2 = y1
+            y1 = free
+            flying = True
+        out[i] = y1
+        gprev = g
+    return np.asarray(out)
+
+
+def _tip_acceleration(
+    preset: SurfacePreset, dist_m: np.ndarray, *, fs: float, rod: RodParameters,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Steps 2–5 of the module docstring for one surface: tip acceleration, m/s²."""
+    x = dist_m - dist_m[0]
+    margin = 4.0 * rod.tip_radius_m
+    h = surface_profile(preset, float(x[-1]) + 2 * margin, spacing_m=rod.spacing_m, rng=rng)
+    h = tip_envelope(h, spacing_m=rod.spacing_m, tip_radius_m=rod.tip_radius_m)
+    ht = np.interp(x + margin, np.arange(h.shape[0]) * rod.spacing_m, h)
+    ht = lowpass(ht, preset.compliance_hz, fs)
+    y = ballistic_contact(
+        ht, dt_s=1.0 / fs, preload_mps2=rod.preload_mps2, restitution=preset.restitution,
+        max_climb_mps=rod.max_climb_mps,
+    )
+    acc = np.zeros_like(y)
+    acc[1:-1] = (y[2:] - 2.0 * y[1:-1] + y[:-2]) * (fs * fs)
+    return lowpass(acc, preset.contact_hz, fs)
+
+
+# Log-normal spread of the rod parameters between runs at difficulty 1.
+_ROD_SIGMA = {"preload_mps2": 0.05, "resonance_hz": 0.02, "damping_ratio": 0.05,
+              "full_scale_mps2": 0.02}
+_SPEED_SIGMA = 0.03
+
+
+def simulate_rod(
+    segments: list[tuple[str | SurfacePreset, int]],
+    *,
+    rate_hz: float,
+    speed_mps: float,
+    rng: np.random.Generator,
+    difficulty: float,
+    bits: int | None,
+    rod: RodParameters,
+) -> tuple[np.ndarray, dict[str, Any]]:
+    """One continuous drive over consecutive surfaces (the engine behind :func:`rod_signal`).
+
+    Streams spawned from ``rng``, in order: the run's rod parameters, the speed, the sensor
+    noise, the surfaces (split into one child per distinct surface for its run parameters, so a
+    surface met twice keeps them, and one child per segment for its profile) and the resonance
+    drift. The rod's run-to-run spread (``_ROD_SIGMA``, mean speed,
+    offset) and its within-run variation (``speed_variation``, ``resonance_variation``) are
+    multiplied by ``difficulty``.
+
+    Parameters
+    ----------
+    segments : list of (surface, n_samples)
+        Surfaces in driving order and how many output samples each lasts.
+    rate_hz, speed_mps, rng, difficulty, bits, rod
+        As for :func:`rod_signal` (``rng`` must be a Generator, ``rod`` given).
+
+    Returns
+    -------
+    x : ndarray, shape (sum of n_samples,)
+        Full-scale fractions in [-1, 1).
+    info : dict
+        The parameters the run used: ``rod``, ``speed_mps``, ``offset_mps2``, ``presets``.
+    """
+    if not isinstance(rod, RodParameters):
+        raise ParameterError(f"rod must be a RodParameters, got {type(rod).__name__}")
+    if bits is not None and (
+        isinstance(bits, bool) or not isinstance(bits, int | np.integer) or not 2 <= bits <= 24
+    ):
+        raise ParameterError(f"bits must be an integer in [2, 24] or None, got {bits!r}")
+    r_rod, r_speed, r_noise, r_surf, r_reso = rng.spawn(5)
+    scale = float(difficulty)
+    z = r_rod.standard_normal(len(_ROD_SIGMA) + 2)
+    rod_run = replace(
+        rod,
+        speed_variation=rod.speed_variation * scale,
+        resonance_variation=rod.resonance_variation * scale,
+        **{k: getattr(rod, k) * math.exp(scale * s * zi)
+           for (k, s), zi in zip(sorted(_ROD_SIGMA.items()), z[:-2], strict=True)},
+    )
+    speed_run = speed_mps * math.exp(scale * _SPEED_SIGMA * z[-2])
+    offset = scale * rod.offset_rms_mps2 * z[-1]
+    os_ = int(rod.oversample)
+    fs = rate_hz * os_
+    n_lead = int(round(rod.lead_in_s * rate_hz))
+    counts = [int(c) for _, c in segments]
+    counts[0] += n_lead
+    v = drag_speed(
+        sum(counts) * os_, rate_hz=fs, speed_mps=speed_run, variation=rod_run.speed_variation,
+        corr_s=rod.speed_corr_s, rng=r_speed,
+    )
+    dist = np.concatenate(([0.0], np.cumsum(v[:-1]))) / fs
+    presets = [get_preset(surface) for surface, _ in segments]
+    names = list(dict.fromkeys(p.name for p in presets))
+    r_par, r_prof = r_surf.spawn(2)
+    run_params = dict(zip(names, r_par.spawn(len(names)), strict=True))
+    effective: dict[str, SurfacePreset] = {}  # a surface met twice keeps its parameters
+    pieces, used = [], []
+    start = 0
+    for preset, count, r_seg in zip(presets, counts, r_prof.spawn(len(segments)), strict=True):
+        if preset.name not in effective:
+            effective[preset.name] = effective_preset(
+                preset, difficulty=scale, rng=run_params[preset.name]
+            )
+        eff = effective[preset.name]
+        used.append(eff)
+        stop = start + count * os_
+        pieces.append(_tip_acceleration(eff, dist[start:stop], fs=fs, rod=rod_run, rng=r_seg))
+        start = stop
+    acc = np.concatenate(pieces)
+    f0 = rod_run.resonance_hz * lognormal_process(
+        acc.shape[0], rate_hz=fs, sigma=rod_run.resonance_variation, corr_s=rod.speed_corr_s,
+        rng=r_reso,
+    )
+    acc = drifting_resonance(acc, f0, rod_run.damping_ratio, fs, rod_run.resonance_variation)
+    acc = lowpass(acc, min(rod_run.sensor_bandwidth_hz, 0.45 * rate_hz), fs, order=4)
+    acc = acc[::os_][n_lead:]
+    acc = acc + rod_run.noise_rms_mps2 * r_noise.standard_normal(acc.shape[0]) + offset
+    x = quantize(acc / rod_run.full_scale_mps2, bits)
+    info = {
+        "rod": rod_run.to_dict(),
+        "speed_mps": speed_run,
+        "offset_mps2": offset,
+        "presets": [p.to_dict() for p in used],
+    }
+    return x, info
+
+
+def rod_signal(
+    preset: str | SurfacePreset,
+    duration_s: float,
+    *,
+    rate_hz: float = 4000.0,
+    speed_mps: float = 0.7,
+    rng: np.random.Generator | int,
+    difficulty: float = 1.0,
+    bits: int | None = 8,
+    rod: RodParameters | None = None,
+) -> np.ndarray:
+    """Synthesise the rod-tip accelerometer signal of one run over one surface.
+
+    See the module docstring for the physics. The generator is spawned into independent
+    streams for the run's parameters, the speed, the surface and the sensor noise, so the same
+    ``rng`` state always gives the same samples.
+
+    Parameters
+    ----------
+    preset : str or SurfacePreset
+        A surface of :data:`ROD_PRESETS` or its parameters.
+    duration_s : float
+        Length, s (> 0).
+    rate_hz : float
+        Output rate, Hz (the paper: 4000).
+    speed_mps : float
+        Mean drag speed, m/s (the paper: about 0.7).
+    rng : numpy.random.Generator or int
+        Randomness (an int seeds a new Generator).
+    difficulty : float
+        >= 0; see :func:`feeler.synth.presets.effective_preset`. It also spreads the run's
+        rod parameters, mean speed and offset.
+    bits : int or None
+        ADC resolution (the paper: 8); None keeps floats (still clipped to [-1, 1)).
+    rod : RodParameters, optional
+        The rod; default :class:`RodParameters()`.
+
+    Returns
+    -------
+    ndarray, shape (round(duration_s * rate_hz),)
+        Full-scale fractions in ``[-1, 1)``; with ``bits=8`` multiples of 1/128.
+
+    Examples
+    --------
+    >>> x = rod_signal("paving", 0.5, rng=0)
+    >>> x.shape, bool(x.min() >= -1 and x.max() < 1), len(np.unique(x)) <= 256
+    ((2000,), True, True)
+    """
+    duration_s = _positive("duration_s", duration_s)
+    rate_hz = _positive("rate_hz", rate_hz)
+    speed_mps = _positive("speed_mps", speed_mps)
+    _require("difficulty", difficulty, lambda v: v >= 0, ">= 0")
+    n = int(round(duration_s * rate_hz))
+    if n < 1:
+        raise ParameterError(f"duration_s={duration_s} is shorter than one sample at {rate_hz} Hz")
+    x, _ = simulate_rod(
+        [(get_preset(preset), n)], rate_hz=rate_hz, speed_mps=speed_mps,
+        rng=as_generator(rng), difficulty=difficulty, bits=bits, rod=rod or RodParameters(),
+    )
+    return x
+
+
+def _positive(name: str, value: Any) -> float:
+    _require(name, value, lambda v: v > 0, "> 0")
+    return float(value)
