@@ -208,3 +208,16 @@ def test_dataset_convert_to_npz_round_trip(tmp_path):
 def test_bad_input_exits_2_with_a_clear_message(argv, message, capsys):
     assert main([*argv, *(["--no-progress"] if argv[0] == "evaluate" else [])]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_dataset_synth_writes_a_readable_folder(tmp_path):
+    out = tmp_path / "rod"
+    rc = main(["dataset", "synth", "--preset", "giguere2009", "--out", str(out),
+               "--seconds-per-class", "4", "--runs-per-class", "2", "--seed", "3"])
+    assert rc == 0
+    from feeler.signals import load_dataset
+
+    ds = load_dataset(out)
+    assert len(ds.classes) == 10 and "tiled_linoleum" in ds.classes
+    assert ds.rate_hz == 4000.0
+    assert ds.summary()["classes"]["grass"] == {"runs": 2, "seconds": pytest.approx(4.0)}

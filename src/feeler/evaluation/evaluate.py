@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import logging
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from sklearn.base import BaseEstimator, clone
+from sklearn.exceptions import ConvergenceWarning
+from threadpoolctl import threadpool_limits
 from sklearn.metrics import confusion_matrix
 
 from feeler.errors import DataError, ParameterError
@@ -16,6 +20,8 @@ from feeler.evaluation.splits import make_splitter
 from feeler.signals import WindowSet
 
 __all__ = ["EvaluationResult", "PCASweep", "evaluate", "pca_sweep", "seeded"]
+
+logger = logging.getLogger(__name__)
 
 
 def seeded(estimator: BaseEstimator, random_state: int) -> BaseEstimator:
@@ -117,9 +123,18 @@ def _fit_score(
     classes: list[str],
     subsets: Mapping[str, Sequence[str]],
 ) -> dict[str, Any]:
-    est = seeded(estimator, random_state).fit(X[train], y[train])
-    pred = est.predict(X[test])
-    train_acc = float(np.mean(est.predict(X[train]) == y[train]))
+    # Parallelism is across splits: a multi-threaded BLAS on these small matrices only spins
+    # (an L-BFGS fit of the paper's MLP runs about 15x faster on one BLAS thread).
+    with threadpool_limits(limits=1), warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConvergenceWarning)
+        est = seeded(estimator, random_state).fit(X[train], y[train])
+    not_converged = any(issubclass(w.category, ConvergenceWarning) for w in caught)
+    for w in caught:
+        if not issubclass(w.category, ConvergenceWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    with threadpool_limits(limits=1):
+        pred = est.predict(X[test])
+        train_acc = float(np.mean(est.predict(X[train]) == y[train]))
     correct = pred == y[test]
     sub = {}
     for name, members in subsets.items():
@@ -130,6 +145,7 @@ def _fit_score(
         "train_accuracy": train_acc,
         "confusion": confusion_matrix(y[test], pred, labels=classes),
         "subsets": sub,
+        "converged": not not_converged,
     }
 
 
@@ -200,6 +216,9 @@ def evaluate(
         for (tr, te), s in zip(splits, seeds, strict=True)
     ]
     results = run_tasks(_fit_score, tasks, progress=progress)
+    unconverged = sum(not r["converged"] for r in results)
+    if unconverged:
+        logger.info("%d of %d fits stopped at their iteration limit", unconverged, len(results))
     return EvaluationResult(
         protocol=protocol,
         window_s=windows.window_s,
@@ -210,6 +229,7 @@ def evaluate(
         n_windows=len(windows),
         n_runs=windows.n_runs,
         subsets={k: np.array([r["subsets"][k] for r in results]) for k in subsets},
+        info={"fits_not_converged": unconverged},
     )
 
 

@@ -38,8 +38,8 @@ logger = logging.getLogger(__name__)
 #: The paper's figures (Table I, Fig. 4 and 5), in percent.
 PAPER: dict[str, Any] = {
     "table1": {
-        "1.0": {"all": 90.0, "outdoor": 98.85},
-        "4.0": {"all": 94.6, "outdoor": 99.96},
+        "1.0": {"all": "90.0", "outdoor": "98.85"},
+        "4.0": {"all": "94.6", "outdoor": "99.96"},
     },
     "per_class_1s": {
         "grass": 100.0,

@@ -1,0 +1,84 @@
+"""The rod paper's reproduction end to end, on a tiny configuration."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from feeler.errors import ParameterError
+from feeler.reproduce import giguere2009
+from feeler.reproduce.giguere2009 import Giguere2009Config
+
+
+@pytest.fixture(scope="module")
+def tiny_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    cfg = Giguere2009Config(
+        windows_s=(1.0, 2.0), n_splits=2, pca_splits=1, seconds_per_class=8.0, runs_per_class=2
+    )
+    calls = []
+
+    def progress(desc, total):
+        calls.append((desc, total))
+        return lambda n=1: None
+
+    res = giguere2009.run(out, config=cfg, progress=progress)
+    return out, res, calls
+
+
+def test_writes_report_figures_and_results(tiny_report):
+    out, res, _ = tiny_report
+    for name in (
+        "report.md",
+        "report.html",
+        "results.json",
+        "confusion.png",
+        "pca.png",
+        "signals.png",
+        "phase.png",
+    ):
+        assert (out / name).stat().st_size > 0, name
+    assert json.loads((out / "results.json").read_text())["table1"].keys() == res["table1"].keys()
+
+
+def test_table1_has_both_protocols_and_the_outdoor_row(tiny_report):
+    _, res, _ = tiny_report
+    assert set(res["table1"]) == {"1s/paper", "1s/runs", "2s/paper", "2s/runs"}
+    for d in res["table1"].values():
+        assert d["classes"] == sorted(giguere2009.PAPER["per_class_1s"])
+        assert 0.0 <= d["accuracy_mean"] <= 1.0
+        assert "outdoor" in d["subsets"]
+        assert d["n_runs"] == 20
+
+
+def test_report_names_protocols_and_paper_figures(tiny_report):
+    out, _, _ = tiny_report
+    md = (out / "report.md").read_text()
+    assert "random split of windows" in md and "by run" in md
+    assert "| 1 s | all surfaces | 90.0 |" in md
+    assert "| 1 s | outdoor only (trained on all) | 98.85 |" in md
+    assert "Fig. 3" in md and "kurtosis" in md
+
+
+def test_phase_randomisation_keeps_spectrum_changes_histogram(tiny_report):
+    _, res, _ = tiny_report
+    pr = res["phase_randomization"]
+    assert pr["max_amplitude_difference"] < 1e-9
+    k0, k1 = pr["stats"]["kurtosis"]
+    assert abs(k0 - k1) > 1.0  # the impulsive paving signal loses its heavy tails
+
+
+def test_pca_sweep_covers_every_dimension(tiny_report):
+    _, res, calls = tiny_report
+    for sweep in res["pca"].values():
+        assert sweep["n_components"] == list(range(1, 9))
+        assert len(sweep["test_mean"]) == 8
+    assert ("PCA sweep (runs)", 8) in calls
+
+
+def test_bad_config_is_refused():
+    with pytest.raises(ParameterError, match="n_splits must be >= 1"):
+        Giguere2009Config(n_splits=0)
+    with pytest.raises(ParameterError, match="windows_s must be positive"):
+        Giguere2009Config(windows_s=(-1.0,))
