@@ -11,8 +11,8 @@ from typing import Any
 import numpy as np
 from sklearn.base import BaseEstimator, clone
 from sklearn.exceptions import ConvergenceWarning
-from threadpoolctl import threadpool_limits
 from sklearn.metrics import confusion_matrix
+from threadpoolctl import threadpool_limits
 
 from feeler.errors import DataError, ParameterError
 from feeler.evaluation.parallel import run_tasks
