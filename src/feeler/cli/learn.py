@@ -7,6 +7,7 @@ import csv
 import sys
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from feeler import __version__
 from feeler.cli.common import (
@@ -130,13 +131,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_train(args: argparse.Namespace) -> int:
     ds = load(args)
     w = make_windows(ds, window_s=args.window_s, hop_s=args.hop_s, straddle=args.straddle)
-    est = make_model(
-        args.model,
-        features=args.features,
-        channels=w.channels,
-        pca=args.pca,
-        random_state=args.seed,
-    ).fit(w.X, w.y)
+    with threadpool_limits(limits=1):  # small dense layers: one BLAS thread is fastest
+        est = make_model(
+            args.model,
+            features=args.features,
+            channels=w.channels,
+            pca=args.pca,
+            random_state=args.seed,
+        ).fit(w.X, w.y)
     info = {
         "model": args.model,
         "features": args.features,
