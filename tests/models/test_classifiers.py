@@ -51,7 +51,9 @@ def test_other_registered_models_and_unknown_names():
     assert {"mlp", "forest", "svm"} <= set(MODELS.names())
     assert isinstance(make_model("forest").named_steps["clf"], ExtraTreesClassifier)
     assert isinstance(make_model("svm", pca=2).named_steps["clf"], SVC)
-    with pytest.raises(ParameterError, match="unknown model 'cnn'; valid names: forest, mlp, svm"):
+    with pytest.raises(
+        ParameterError, match="unknown model 'cnn'; valid names: forest, mlp, naive-bayes, svm"
+    ):
         make_model("cnn")
 
 

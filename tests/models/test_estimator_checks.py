@@ -7,13 +7,14 @@ Add each new estimator (or a configuration that exercises a different code path)
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from feeler.features import FeatureExtractor
-from feeler.models import StationaryNaiveBayes
+from feeler.models import RadialDistanceRegressor, StationaryNaiveBayes
 
 ESTIMATORS = [
     FeatureExtractor(),
     FeatureExtractor("rich", n_thresholds=5, threshold_percentiles=(5.0, 95.0)),
     StationaryNaiveBayes(),
     StationaryNaiveBayes(n_bins=8, alpha=0.5, use_differences=True),
+    RadialDistanceRegressor(),
 ]
 
 

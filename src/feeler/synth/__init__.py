@@ -16,6 +16,9 @@ surfaces, a single-axis accelerometer at its tip sampled at 4 kHz with 8 bits. M
     :class:`~feeler.signals.Recording` objects, datasets and WAV folders.
 ``surrogates``
     :func:`phase_randomize` for the paper's Fig. 3 argument.
+``whisker``, ``whisker_presets``
+    CrunchBot's whiskers (TAROS 2011): floor brushing over :data:`WHISKER_TEXTURES` and
+    body-whisk object contacts from a tapered cantilever.
 """
 
 from feeler.synth.datasets import (
@@ -38,25 +41,53 @@ from feeler.synth.profiles import surface_profile, tip_envelope
 from feeler.synth.rod import RodParameters, ballistic_contact, rod_signal
 from feeler.synth.sensor import quantize
 from feeler.synth.surrogates import phase_randomize
+from feeler.synth.whisker import (
+    base_moment_nmm,
+    beam_compliance_mm_per_n,
+    synth_contact_set,
+    synth_whisker_texture_dataset,
+    whisker_brush_recording,
+    whisker_brush_signal,
+    whisker_contact,
+)
+from feeler.synth.whisker_presets import (
+    CRUNCHBOT_TEXTURES,
+    WHISKER_TEXTURES,
+    WhiskerParameters,
+    WhiskerTexture,
+    draw_whisker,
+)
 
 __all__ = [
     "CONFUSIONS",
+    "CRUNCHBOT_TEXTURES",
     "GIGUERE2009_SURFACES",
     "INDOOR",
     "OUTDOOR",
     "ROD_PRESETS",
+    "WHISKER_TEXTURES",
     "RodParameters",
     "SurfacePreset",
+    "WhiskerParameters",
+    "WhiskerTexture",
     "ballistic_contact",
+    "base_moment_nmm",
+    "beam_compliance_mm_per_n",
+    "draw_whisker",
     "effective_preset",
     "phase_randomize",
     "quantize",
     "rod_signal",
     "run_seed",
     "surface_profile",
+    "synth_contact_set",
     "synth_rod_dataset",
     "synth_rod_recording",
     "synth_rod_sequence",
+    "synth_whisker_texture_dataset",
     "tip_envelope",
+    "whisker_brush_recording",
+    "whisker_brush_signal",
+    "whisker_contact",
     "write_rod_dataset",
 ]
