@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from feeler import __version__
-from feeler.cli import data, learn, reproduce, sim
+from feeler.cli import data, learn, reproduce
 from feeler.errors import FeelerError
 
 
@@ -24,7 +24,6 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.register(sub)
     data.register(sub)
     learn.register(sub)
-    sim.register(sub)
     return parser
 
 
