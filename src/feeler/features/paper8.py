@@ -164,14 +164,15 @@ def uniform_crossings(x: np.ndarray, *, low: float, step: float, n_levels: int) 
     """
     if step <= 0 or n_levels < 1:
         raise ParameterError(f"need step > 0 and n_levels >= 1, got step={step}, n_levels={n_levels}")
-    k = np.subtract(x, low)
-    k *= 1.0 / step
-    np.floor(k, out=k)
-    k += 1.0
-    np.clip(k, 0.0, float(n_levels), out=k)
+    # u = (x - low) / step + 1, clipped to [0, n]; truncation then equals the floor.
+    inv = 1.0 / step
+    u = np.multiply(x, inv)
+    u += 1.0 - low * inv
+    np.clip(u, 0.0, float(n_levels), out=u)
+    k = u.astype(np.int8 if n_levels < 64 else np.int32)
     d = np.diff(k, axis=-1)
     np.abs(d, out=d)
-    return d.sum(axis=-1)
+    return d.sum(axis=-1, dtype=np.int64).astype(float)
 
 
 def total_variation(x: np.ndarray) -> np.ndarray:
