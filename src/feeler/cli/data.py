@@ -16,19 +16,26 @@ from feeler.signals import make_windows, write_npz, write_wav
 
 logger = logging.getLogger(__name__)
 
-DATASET_PRESETS = ("giguere2009",)
+DATASET_PRESETS = ("giguere2009", "crunchbot2011")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     ds = sub.add_parser("dataset", help="make, inspect or convert datasets")
     dsub = ds.add_subparsers(dest="dataset_command", required=True, metavar="{synth,info,convert}")
 
-    p = dsub.add_parser("synth", help="write a built-in synthetic dataset folder")
+    p = dsub.add_parser(
+        "synth",
+        help="write a built-in synthetic dataset folder",
+        description="giguere2009: <out>/<surface>/runNN.wav (rod, 4 kHz, 8 bit). crunchbot2011: "
+        "<out>/textures/<texture>/runNN.npz (whisker, 2 kHz, 16 bit, wx and wy; the dataset "
+        "folder is <out>/textures) and <out>/contacts.npz (X, r_mm, whisker_id, rate_hz).",
+    )
     p.add_argument("--preset", required=True, choices=DATASET_PRESETS)
     p.add_argument("--out", required=True, help="folder to write")
     p.add_argument("--seconds-per-class", type=float, default=120.0)
     p.add_argument("--runs-per-class", type=int, default=4)
-    p.add_argument("--difficulty", type=float, default=1.0)
+    p.add_argument("--difficulty", type=float, default=1.0, help="giguere2009 only")
+    p.add_argument("--whiskers", type=int, default=4, help="crunchbot2011: object whiskers")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=cmd_synth)
 
@@ -61,6 +68,21 @@ def register(sub: argparse._SubParsersAction) -> None:
 def cmd_synth(args: argparse.Namespace) -> int:
     from feeler.synth import write_rod_dataset
 
+    if args.preset == "crunchbot2011":
+        from feeler.reproduce.crunchbot2011 import write_crunchbot2011_dataset
+
+        out = write_crunchbot2011_dataset(
+            args.out,
+            seconds_per_class=args.seconds_per_class,
+            runs_per_class=args.runs_per_class,
+            seed=args.seed,
+            n_whiskers=args.whiskers,
+        )
+        print(
+            f"wrote {args.preset} dataset to {out}: texture recordings in {out}/textures, "
+            f"contacts in {out}/contacts.npz"
+        )
+        return 0
     out = write_rod_dataset(
         args.out,
         seconds_per_class=args.seconds_per_class,

@@ -1,4 +1,4 @@
-"""``feeler reproduce giguere2009 | all``."""
+"""``feeler reproduce giguere2009 | crunchbot2011 | all``."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ from collections.abc import Callable
 from tqdm import tqdm
 
 from feeler.cli.common import add_compute_options, backend
+from feeler.errors import ParameterError
 
-PAPERS = ("giguere2009",)
+PAPERS = ("giguere2009", "crunchbot2011")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,7 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--windows-s",
         type=lambda s: tuple(float(v) for v in s.split(",")),
         default=None,
-        help="window lengths, comma separated (default 1,4)",
+        help="window lengths, comma separated (giguere2009 default 1,4; crunchbot2011: the "
+        "accuracy sweep, default 0.01,0.02,0.05,0.1,0.2,0.5,1)",
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-progress", action="store_true")
@@ -57,11 +59,43 @@ class _Bars:
             self.bar = None
 
 
+def _run_crunchbot2011(args: argparse.Namespace, out: str, bars: _Bars) -> None:
+    from feeler.reproduce import crunchbot2011
+
+    cfg_cls = crunchbot2011.Crunchbot2011Config
+    changes: dict = {"seed": args.seed}
+    if args.splits is not None:
+        changes["n_splits"] = args.splits
+    if args.windows_s is not None:
+        changes["windows_s"] = args.windows_s
+    cfg = cfg_cls.quick(**changes) if args.quick else cfg_cls(**changes)
+    with backend(args), contextlib.closing(bars):
+        res = crunchbot2011.run(out, config=cfg, progress=bars)
+    print(
+        f"crunchbot2011: report written to {out}/report.md and {out}/report.html "
+        f"({res['seconds']:.0f} s)"
+    )
+    for model, d in res["distance"]["models"].items():
+        se = d["std_error_mm"]
+        per = ", ".join(f"{se[str(k + 1)]:.2f}" for k in range(res["distance"]["n_whiskers"]))
+        print(f"  distance {model:<9} s.e. {per} mm; combined {se['combined']:.2f} mm")
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from feeler.reproduce import giguere2009
 
     papers = PAPERS if args.paper == "all" else (args.paper,)
+    if args.paper == "crunchbot2011" and args.data is not None:
+        raise ParameterError(
+            "--data is not supported by crunchbot2011 (it runs on synthetic whiskers), "
+            f"got --data {args.data}"
+        )
     for paper in papers:
+        out = args.out if len(papers) == 1 else f"{args.out}/{paper}"
+        bars = _Bars(enabled=not args.no_progress)
+        if paper == "crunchbot2011":
+            _run_crunchbot2011(args, out, bars)
+            continue
         cfg_cls = giguere2009.Giguere2009Config
         changes = {"seed": args.seed}
         if args.splits is not None:
@@ -69,8 +103,6 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         if args.windows_s is not None:
             changes["windows_s"] = args.windows_s
         cfg = cfg_cls.quick(**changes) if args.quick else cfg_cls(**changes)
-        out = args.out if len(papers) == 1 else f"{args.out}/{paper}"
-        bars = _Bars(enabled=not args.no_progress)
         with backend(args), contextlib.closing(bars):
             res = giguere2009.run(
                 out,

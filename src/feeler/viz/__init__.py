@@ -11,11 +11,19 @@ from feeler.viz.figures import (
     save_figure,
     signal_panel_figure,
 )
+from feeler.viz.whisker import (
+    distance_fit_figure,
+    texture_trace_figure,
+    window_accuracy_figure,
+)
 
 __all__ = [
     "confusion_figure",
+    "distance_fit_figure",
     "pca_sweep_figure",
     "phase_randomization_figure",
     "save_figure",
     "signal_panel_figure",
+    "texture_trace_figure",
+    "window_accuracy_figure",
 ]

@@ -1,0 +1,598 @@
+"""Reproduce the whisker experiments of CrunchBot (TAROS 2011), first part.
+
+"CrunchBot: a mobile whiskered robot platform" (TAROS 2011), on feeler's synthetic whiskers
+(:mod:`feeler.synth.whisker`):
+
+* **Fig. 4** — a real-time texture trace: two floor whiskers driven over rough carpet → vinyl
+  → rough carpet, each classified every 100 ms on its latest 200 samples by a stationary naive
+  Bayes trained one texture at a time (§2.4).
+* **Fig. 5** — peak deflection against contact distance with the least-squares line of every
+  whisker, trained on 5 contacts at each point 10 mm apart over the 50 mm nearest the tip (§3.1).
+* **The distance table** — standard error per whisker and combined for the paper's line and for
+  the beam-mechanics model, on *held-out* contacts over 60 mm, and the tip/shaft accuracy.
+* **Accuracy against window length** (10 ms … 1 s) with one deflection axis and both, split by
+  run, beside Lepora et al. (2010): ≈ 80 % with one stream, ≈ 90 % with both; ≈ 100 ms for good
+  and 500 ms for the best decisions. Baselines: GaussianNB on the paper-8 features and the
+  paper-8 MLP.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from sklearn.naive_bayes import GaussianNB
+from sklearn.pipeline import Pipeline
+from sklearn.preprocessing import StandardScaler
+
+from feeler import __version__, viz
+from feeler.errors import ParameterError
+from feeler.evaluation import evaluate
+from feeler.features import FeatureExtractor
+from feeler.models import RadialDistanceRegressor, StationaryNaiveBayes, make_model, tip_or_shaft
+from feeler.models.radial import peak_deflection
+from feeler.reproduce.report import Report
+from feeler.signals import LabelSegment, Recording, WindowSet, make_windows
+from feeler.synth import (
+    draw_whisker,
+    synth_contact_set,
+    synth_whisker_texture_dataset,
+    whisker_brush_recording,
+)
+from feeler.synth.whisker import RATE_HZ, TRAINING_DISTANCES_MM
+
+__all__ = [
+    "PAPER",
+    "Crunchbot2011Config",
+    "distance_experiment",
+    "run",
+    "texture_sequence_recording",
+    "write_crunchbot2011_dataset",
+]
+
+logger = logging.getLogger(__name__)
+
+#: The paper's figures (CrunchBot §2.4, §3.1) and Lepora et al. (2010) on the same classifier.
+PAPER: dict[str, Any] = {
+    "std_error_mm": {"1": 5.68, "2": 2.78, "3": 1.82, "4": 4.37, "combined": 4.98},
+    "range_tested_mm": 60.0,
+    "lepora2010": {
+        "one_stream_percent": 80.0,
+        "both_streams_percent": 90.0,
+        "good_window_s": 0.1,
+        "best_window_s": 0.5,
+    },
+    "classify_every_s": 0.1,
+    "window_samples": 200,
+}
+
+Progress = Callable[[str, int], Callable[[int], None]]
+
+
+@dataclass(frozen=True)
+class Crunchbot2011Config:
+    """Settings of the reproduction.
+
+    Attributes
+    ----------
+    seconds_per_class, runs_per_class : float, int
+        Training/evaluation texture data per texture (one texture at a time).
+    windows_s : tuple of float
+        Window lengths of the accuracy sweep, s.
+    baseline_windows_s : tuple of float
+        Window lengths at which the GaussianNB and MLP baselines are scored.
+    n_splits, baseline_splits : int
+        Repeated 70/30 splits by run, for naive Bayes and for the baselines.
+    n_bins : int
+        Histogram bins of the stationary naive Bayes.
+    trace_segments_s : tuple of float
+        Durations of the rough carpet → vinyl → rough carpet pieces of the Fig. 4 trace, s.
+    trace_tile_m : float or None
+        Tile size; the whisker catches on the step at every tile border (None: no borders).
+    classify_every_s, trace_window_s : float
+        The paper's 0.1 s between classifications on the latest 0.1 s (200 samples).
+    n_whiskers : int
+        Object whiskers in the distance experiment (the paper: 4).
+    test_distances_mm : tuple of float
+        Held-out contact distances (default 80–140 mm: the 60 mm range tested).
+    test_repeats : int
+        Held-out contacts per distance and whisker.
+    tip_zone_mm : float
+        A contact within this distance of the tip is a tip contact.
+    seed : int
+    """
+
+    seconds_per_class: float = 60.0
+    runs_per_class: int = 4
+    windows_s: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
+    baseline_windows_s: tuple[float, ...] = (0.1, 0.5, 1.0)
+    n_splits: int = 10
+    baseline_splits: int = 4
+    n_bins: int = 64
+    trace_segments_s: tuple[float, ...] = (8.0, 8.0, 8.0)
+    trace_tile_m: float | None = 0.5
+    classify_every_s: float = 0.1
+    trace_window_s: float = 0.1
+    n_whiskers: int = 4
+    test_distances_mm: tuple[float, ...] = tuple(float(d) for d in range(80, 141, 5))
+    test_repeats: int = 3
+    tip_zone_mm: float = 20.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("seconds_per_class", "classify_every_s", "trace_window_s", "tip_zone_mm"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ParameterError(f"{name} must be > 0, got {v!r}")
+        for name in ("runs_per_class", "n_splits", "baseline_splits", "n_bins", "n_whiskers",
+                     "test_repeats"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
+        if self.runs_per_class < 2:
+            raise ParameterError(
+                f"runs_per_class must be >= 2 (runs are split into train and test), "
+                f"got {self.runs_per_class}"
+            )
+        for name in ("windows_s", "baseline_windows_s", "trace_segments_s", "test_distances_mm"):
+            v = tuple(getattr(self, name))
+            if (name != "baseline_windows_s" and not v) or any(
+                not (np.isfinite(x) and x > 0) for x in v
+            ):
+                raise ParameterError(f"{name} must be positive numbers, got {v!r}")
+        if len(self.trace_segments_s) != 3:
+            raise ParameterError(
+                "trace_segments_s must give 3 durations (rough carpet, vinyl, rough carpet), "
+                f"got {self.trace_segments_s!r}"
+            )
+        if max(self.test_distances_mm) > 140.0:
+            raise ParameterError(
+                f"test_distances_mm must be <= 140 mm (the whisker outside the follicle), "
+                f"got max {max(self.test_distances_mm)}"
+            )
+        if self.trace_tile_m is not None and not self.trace_tile_m > 0:
+            raise ParameterError(f"trace_tile_m must be > 0 or None, got {self.trace_tile_m!r}")
+
+    @classmethod
+    def quick(cls, **changes: Any) -> Crunchbot2011Config:
+        """A small configuration for a smoke run of a few seconds."""
+        return replace(
+            cls(
+                seconds_per_class=24.0, runs_per_class=3, windows_s=(0.01, 0.1, 0.5),
+                baseline_windows_s=(0.1,), n_splits=3, baseline_splits=2,
+                trace_segments_s=(4.0, 4.0, 4.0), test_repeats=2,
+            ),
+            **changes,
+        )
+
+
+def _noop(desc: str, total: int) -> Callable[[int], None]:
+    return lambda n=1: None
+
+
+# -- the Fig. 4 trace ---------------------------------------------------------------------
+
+
+def texture_sequence_recording(
+    textures: Sequence[str],
+    durations_s: Sequence[float],
+    *,
+    rng: np.random.Generator,
+    whisker=None,
+    tile_m: float | None = None,
+    speed_mps: float = 0.2,
+    run_id: str = "sequence",
+) -> Recording:
+    """One floor whisker driven over several textures in a row, with its label segments.
+
+    The pieces are :func:`~feeler.synth.whisker_brush_recording` recordings joined end to end.
+    With ``tile_m`` the piece starts on a tile border (the whisker catches on the step for up to
+    a second) and meets another one every ``tile_m`` of travel.
+
+    Parameters
+    ----------
+    textures : sequence of str
+        Texture of each piece, e.g. ``("rough_carpet", "vinyl", "rough_carpet")``.
+    durations_s : sequence of float
+        Duration of each piece, s.
+    rng : numpy.random.Generator
+    whisker : WhiskerParameters, optional
+    tile_m : float, optional
+    speed_mps : float, default=0.2
+
+    Returns
+    -------
+    Recording
+        Channels ``("wx", "wy")`` at 2 kHz, one :class:`LabelSegment` per piece;
+        ``metadata["border_times_s"]`` lists every tile border (s).
+    """
+    if len(textures) != len(durations_s) or not textures:
+        raise ParameterError(
+            f"textures and durations_s must be non-empty and of equal length, got "
+            f"{len(textures)} and {len(durations_s)}"
+        )
+    pieces, segments, borders = [], [], []
+    t0 = 0.0
+    for i, (tex, g) in enumerate(zip(textures, rng.spawn(len(textures)), strict=True)):
+        kw: dict[str, Any] = {}
+        if tile_m is not None:
+            kw = {"tile_m": tile_m, "first_border_m": tile_m if i == 0 else 0.0}
+        rec = whisker_brush_recording(
+            tex, durations_s[i], rng=g, whisker=whisker, speed_mps=speed_mps, **kw
+        )
+        pieces.append(rec.samples)
+        segments.append(LabelSegment(t0, t0 + rec.duration_s, rec.label))
+        borders += [t0 + b for b in rec.metadata["border_times_s"]]
+        t0 += rec.duration_s
+    return Recording(
+        np.concatenate(pieces, axis=1), RATE_HZ, channels=("wx", "wy"), segments=segments,
+        run_id=run_id,
+        metadata={"sensor": "whisker", "speed_mps": speed_mps, "border_times_s": borders},
+    )
+
+
+def _truth_at(rec: Recording, times_s: np.ndarray) -> np.ndarray:
+    out = np.full(times_s.shape, "", dtype=object)
+    for s in rec.segments:
+        out[(times_s > s.start_s) & (times_s <= s.end_s)] = s.label
+    return out.astype(str)
+
+
+def _trace(cfg: Crunchbot2011Config, rng: np.random.Generator, progress: Progress) -> dict:
+    seq = ("rough_carpet", "vinyl", "rough_carpet")
+    step = int(round(cfg.classify_every_s * RATE_HZ))
+    n_win = int(round(cfg.trace_window_s * RATE_HZ))
+    tick = progress("Fig. 4 trace", 2)
+    out: dict[str, Any] = {"whiskers": [], "classes": None}
+    for k, g in enumerate(rng.spawn(2)):
+        g_w, g_train, g_drive = g.spawn(3)
+        whisker = draw_whisker(g_w)
+        train = synth_whisker_texture_dataset(
+            seconds_per_class=cfg.seconds_per_class / 2, runs_per_class=1,
+            seed=int(g_train.integers(2**31)), whisker=whisker,
+        )
+        tw = make_windows(train, window_s=cfg.trace_window_s)
+        nb = StationaryNaiveBayes(n_bins=cfg.n_bins).fit(tw.X, tw.y)
+        rec = texture_sequence_recording(
+            seq, cfg.trace_segments_s, rng=g_drive, whisker=whisker, tile_m=cfg.trace_tile_m,
+            run_id=f"floor_whisker_{k + 1}",
+        )
+        ends = np.arange(n_win, rec.n_samples + 1, step)
+        loglik = np.empty((ends.size, len(nb.classes_)))
+        t_cls = np.empty(ends.size)
+        for i, e in enumerate(ends):  # as on the robot: one window at a time, as they come
+            t = time.perf_counter()
+            loglik[i] = nb.predict_log_likelihood(rec.samples[None, :, e - n_win : e])[0]
+            t_cls[i] = time.perf_counter() - t
+        pred = nb.classes_[np.argmax(loglik + nb.class_log_prior_, axis=1)]
+        times = ends / RATE_HZ
+        truth = _truth_at(rec, times)
+        out["classes"] = nb.classes_.tolist()
+        out["whiskers"].append({
+            "times_s": times, "predicted": pred.tolist(), "truth": truth.tolist(),
+            "log_likelihood": np.round(loglik, 2), "signal": rec.samples,
+            "segments": [(s.start_s, s.end_s, s.label) for s in rec.segments],
+            "border_times_s": list(rec.metadata["border_times_s"]),
+            "accuracy": float(np.mean(pred == truth)),
+            "classify_us_median": float(np.median(t_cls) * 1e6),
+        })
+        tick(1)
+    return out
+
+
+# -- contact distance ----------------------------------------------------------------------
+
+
+def distance_experiment(
+    *,
+    n_whiskers: int = 4,
+    seed: int = 0,
+    test_distances_mm: Sequence[float] = tuple(float(d) for d in range(80, 141, 5)),
+    test_repeats: int = 3,
+    tip_zone_mm: float = 20.0,
+) -> dict[str, Any]:
+    """Fit the line and the mechanics model per whisker; score them on held-out contacts.
+
+    Training follows CrunchBot §3.1: 5 contacts at each of 90, 100, …, 140 mm per whisker.
+    Held-out contacts of the same whiskers are drawn anew at ``test_distances_mm``.
+
+    Returns
+    -------
+    dict
+        ``models[<line|mechanics>]["std_error_mm"]``: per whisker (``"1"`` … ``"N"``) the RMS
+        error of ``r`` on its held-out contacts (its own fit), ``"combined"`` that of **one**
+        fit to all whiskers' training contacts (as one table entry of the paper, whose combined
+        error exceeds every per-whisker one), ``"pooled"`` the RMS over all whiskers of the
+        per-whisker fits; ``"train_std_error_mm"`` the residual standard errors of the fits;
+        ``"tip_shaft_accuracy"``. ``fig5``: peak deflections, distances and fitted curves.
+    """
+    if isinstance(n_whiskers, bool) or not isinstance(n_whiskers, int) or n_whiskers < 1:
+        raise ParameterError(f"n_whiskers must be an integer >= 1, got {n_whiskers!r}")
+    g_w, g_train, g_test = np.random.default_rng(seed).spawn(3)
+    whiskers = [draw_whisker(g) for g in g_w.spawn(n_whiskers)]
+    Xtr, rtr, wtr = synth_contact_set(rng=g_train, whiskers=whiskers, repeats=5)
+    Xte, rte, wte = synth_contact_set(
+        rng=g_test, whiskers=whiskers, distances_mm=test_distances_mm, repeats=test_repeats
+    )
+    ftr, fte = peak_deflection(Xtr), peak_deflection(Xte)
+    true_tip = tip_or_shaft(rte, tip_zone_mm=tip_zone_mm)
+    out: dict[str, Any] = {
+        "n_whiskers": n_whiskers, "seed": seed,
+        "training_distances_mm": list(TRAINING_DISTANCES_MM),
+        "test_distances_mm": [float(d) for d in test_distances_mm],
+        "n_train": int(rtr.size), "n_test": int(rte.size), "models": {},
+    }
+    f_grid = np.linspace(0.9 * min(ftr.min(), fte.min()), 1.05 * max(ftr.max(), fte.max()), 100)
+    curves: dict[str, list] = {}
+    for model in ("line", "mechanics"):
+        se, train_se = {}, {}
+        pred = np.empty_like(rte)
+        curves[model] = []
+        for k in range(n_whiskers):
+            m = RadialDistanceRegressor(model).fit(ftr[wtr == k, None], rtr[wtr == k])
+            pred[wte == k] = m.predict(fte[wte == k, None])
+            se[str(k + 1)] = float(np.sqrt(np.mean((pred[wte == k] - rte[wte == k]) ** 2)))
+            train_se[str(k + 1)] = m.std_error_
+            curves[model].append(m.predict(f_grid[:, None]))
+        one = RadialDistanceRegressor(model).fit(ftr[:, None], rtr)
+        se["combined"] = float(np.sqrt(np.mean((one.predict(fte[:, None]) - rte) ** 2)))
+        se["pooled"] = float(np.sqrt(np.mean((pred - rte) ** 2)))
+        train_se["combined"] = one.std_error_
+        tip_acc = float(np.mean(tip_or_shaft(pred, tip_zone_mm=tip_zone_mm) == true_tip))
+        out["models"][model] = {
+            "std_error_mm": se, "train_std_error_mm": train_se, "tip_shaft_accuracy": tip_acc,
+        }
+    out["fig5"] = {
+        "f1_train": ftr, "r_train": rtr, "whisker_train": wtr, "f_grid": f_grid,
+        "curves": curves,
+    }
+    return out
+
+
+def write_crunchbot2011_dataset(
+    out_dir: str | Path,
+    *,
+    seconds_per_class: float = 60.0,
+    runs_per_class: int = 4,
+    seed: int = 0,
+    n_whiskers: int = 4,
+) -> Path:
+    """Write the synthetic CrunchBot data: texture recordings and object contacts.
+
+    Layout::
+
+        <out_dir>/textures/<texture>/runNN.npz   2 kHz, 16-bit levels, channels wx, wy (a
+                                                 dataset folder:
+                                                 ``load_dataset(<out_dir>/textures)``)
+        <out_dir>/contacts.npz                   X (n, 2, n_samples) deflections (full scale),
+                                                 r_mm (n,) true distances, whisker_id (n,),
+                                                 rate_hz; the paper's training protocol
+        <out_dir>/manifest.json
+
+    Returns
+    -------
+    Path
+        ``out_dir``.
+    """
+    import json
+
+    from feeler.signals import write_npz
+
+    out = Path(out_dir)
+    recs = synth_whisker_texture_dataset(
+        seconds_per_class=seconds_per_class, runs_per_class=runs_per_class, seed=seed
+    )
+    for rec in recs:
+        path = out / "textures" / f"{rec.run_id}.npz"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_npz(path, rec)  # NPZ, not WAV: it keeps the channel names wx, wy
+    if isinstance(n_whiskers, bool) or not isinstance(n_whiskers, int) or n_whiskers < 1:
+        raise ParameterError(f"n_whiskers must be an integer >= 1, got {n_whiskers!r}")
+    X, r, wid = synth_contact_set(rng=np.random.default_rng(seed), n_whiskers=n_whiskers)
+    np.savez_compressed(out / "contacts.npz", X=X, r_mm=r, whisker_id=wid,
+                        rate_hz=np.float64(RATE_HZ))
+    manifest = {
+        "generator": "feeler.reproduce.crunchbot2011.write_crunchbot2011_dataset",
+        "seconds_per_class": float(seconds_per_class), "runs_per_class": int(runs_per_class),
+        "seed": int(seed), "n_whiskers": n_whiskers, "rate_hz": RATE_HZ,
+        "textures": sorted({rec.label for rec in recs}), "n_contacts": int(r.size),
+    }
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=1))
+    logger.info("wrote %d texture runs and %d contacts to %s", len(recs), r.size, out)
+    return out
+
+
+# -- accuracy against window length --------------------------------------------------------
+
+
+def _axes(w: WindowSet, idx: Sequence[int]) -> WindowSet:
+    return replace(w, X=np.ascontiguousarray(w.X[:, list(idx), :]),
+                   channels=tuple(w.channels[i] for i in idx))
+
+
+def _gaussian_nb(channels: Sequence[str]) -> Pipeline:
+    return Pipeline([
+        ("features", FeatureExtractor("paper8", channels=list(channels))),
+        ("scale", StandardScaler()),
+        ("clf", GaussianNB()),
+    ])
+
+
+def _window_sweep(recs: list[Recording], cfg: Crunchbot2011Config, progress: Progress) -> dict:
+    streams = {"one axis (wx)": (0,), "both axes": (0, 1)}
+    rows: list[dict[str, Any]] = []
+    tick = progress("accuracy vs window", len(cfg.windows_s) + len(cfg.baseline_windows_s))
+    for w_s in cfg.windows_s:
+        w = make_windows(recs, window_s=w_s)
+        for name, idx in streams.items():
+            res = evaluate(_axes(w, idx), StationaryNaiveBayes(n_bins=cfg.n_bins),
+                           protocol="runs", n_splits=cfg.n_splits, seed=cfg.seed)
+            rows.append({"model": "naive-bayes", "stream": name, "window_s": w_s,
+                         "accuracy_mean": res.accuracy_mean, "accuracy_std": res.accuracy_std,
+                         "n_windows": res.n_windows})
+        tick(1)
+    for w_s in cfg.baseline_windows_s:
+        w = make_windows(recs, window_s=w_s)
+        for model, est in (("gaussian-nb paper8", _gaussian_nb(w.channels)),
+                           ("mlp paper8", make_model("mlp", channels=w.channels))):
+            res = evaluate(w, est, protocol="runs", n_splits=cfg.baseline_splits, seed=cfg.seed)
+            rows.append({"model": model, "stream": "both axes", "window_s": w_s,
+                         "accuracy_mean": res.accuracy_mean, "accuracy_std": res.accuracy_std,
+                         "n_windows": res.n_windows})
+        tick(1)
+    return {"protocol": "runs", "rows": rows}
+
+
+# -- the run -------------------------------------------------------------------------------
+
+
+def run(
+    out_dir: str | Path,
+    *,
+    config: Crunchbot2011Config | None = None,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """Run the experiments; write ``report.md``, ``report.html``, PNG figures, ``results.json``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Report folder (created).
+    config : Crunchbot2011Config, optional
+    progress : callable, optional
+        ``progress(description, total)`` returns a function called with 1 per finished unit.
+
+    Returns
+    -------
+    dict
+        What ``results.json`` holds (without the raw trace signals).
+    """
+    cfg = config or Crunchbot2011Config()
+    progress = progress or _noop
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    g_trace, _ = np.random.default_rng(cfg.seed).spawn(2)
+    trace = _trace(cfg, g_trace, progress)
+    tick = progress("contact distance", 1)
+    dist = distance_experiment(
+        n_whiskers=cfg.n_whiskers, seed=cfg.seed, test_distances_mm=cfg.test_distances_mm,
+        test_repeats=cfg.test_repeats, tip_zone_mm=cfg.tip_zone_mm,
+    )
+    tick(1)
+    recs = synth_whisker_texture_dataset(
+        seconds_per_class=cfg.seconds_per_class, runs_per_class=cfg.runs_per_class, seed=cfg.seed
+    )
+    sweep = _window_sweep(recs, cfg, progress)
+
+    viz.save_figure(viz.texture_trace_figure(trace["whiskers"], trace["classes"], RATE_HZ),
+                    out / "trace.png")
+    f5 = dist["fig5"]
+    viz.save_figure(
+        viz.distance_fit_figure(f5["f1_train"], f5["r_train"], f5["whisker_train"],
+                                f5["f_grid"], f5["curves"]),
+        out / "distance.png",
+    )
+    viz.save_figure(viz.window_accuracy_figure(sweep["rows"], paper=PAPER["lepora2010"]),
+                    out / "window_accuracy.png")
+    results: dict[str, Any] = {
+        "paper": PAPER,
+        "config": asdict(cfg),
+        "feeler_version": __version__,
+        "trace": {
+            "classes": trace["classes"],
+            "whiskers": [
+                {k: v for k, v in w.items() if k != "signal"} for w in trace["whiskers"]
+            ],
+        },
+        "distance": {k: v for k, v in dist.items() if k != "fig5"},
+        "window_sweep": sweep,
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
+    _report(out, results, cfg).write(results)
+    logger.info("crunchbot2011 report in %s (%.1f s)", out, results["seconds"])
+    return results
+
+
+def _report(out: Path, res: dict, cfg: Crunchbot2011Config) -> Report:
+    rep = Report("CrunchBot (TAROS 2011) — whisker texture and contact distance", out)
+    rep.paragraph(
+        f"Data: feeler's synthetic CrunchBot whiskers (`feeler.synth.whisker`, seed {cfg.seed}): "
+        "2 kHz, 16 bit, two deflection axes. feeler "
+        f"{res['feeler_version']}, {res['seconds']:.0f} s."
+    )
+    rep.heading("Fig. 4 — real-time texture classification")
+    tr = res["trace"]["whiskers"]
+    rep.paragraph(
+        "Two floor whiskers, each with its own stationary naive Bayes (trained one texture at a "
+        f"time on {len(res['trace']['classes'])} textures), driven over rough carpet → vinyl → "
+        f"rough carpet at 0.2 m/s, classified every {cfg.classify_every_s:g} s on the latest "
+        f"{cfg.trace_window_s:g} s ({int(round(cfg.trace_window_s * RATE_HZ))} samples). "
+        + (f"Tiles of {cfg.trace_tile_m:g} m: at every border the whisker catches on the step. "
+           if cfg.trace_tile_m else "")
+        + "Accuracy on the trace: "
+        + ", ".join(f"whisker {i + 1} {100 * w['accuracy']:.1f} %" for i, w in enumerate(tr))
+        + "; one classification takes "
+        + ", ".join(f"{w['classify_us_median']:.0f} µs" for w in tr)
+        + " (median, one window at a time), against 100 ms between classifications."
+    )
+    rep.figure("trace.png", "Deflection and classified texture of each floor whisker; shading: "
+               "the true texture; dotted lines: tile borders.")
+    rep.heading("Contact distance (Fig. 5 and the standard errors)")
+    d = res["distance"]
+    rep.paragraph(
+        f"{d['n_whiskers']} object whiskers (drawn with manufacturing variation). Training: 5 "
+        f"contacts at each of {', '.join(f'{x:g}' for x in d['training_distances_mm'])} mm "
+        f"({d['n_train']} contacts). Test: {d['n_test']} **new** contacts at "
+        f"{min(d['test_distances_mm']):g}–{max(d['test_distances_mm']):g} mm. Error: RMS of "
+        "r̂ − r on the test contacts. *combined*: one fit to all whiskers; *pooled*: each "
+        "whisker's own fit, pooled."
+    )
+    keys = [str(k + 1) for k in range(d["n_whiskers"])] + ["combined", "pooled"]
+    rows = []
+    for k in keys:
+        p = PAPER["std_error_mm"].get(k)
+        rows.append([
+            k if k in ("combined", "pooled") else f"whisker {k}",
+            "—" if p is None else f"{p:.2f}",
+            *(f"{d['models'][m]['std_error_mm'][k]:.2f}" for m in ("line", "mechanics")),
+            *(f"{d['models'][m]['train_std_error_mm'][k]:.2f}"
+              if k in d["models"][m]["train_std_error_mm"] else "—"
+              for m in ("line", "mechanics")),
+        ])
+    rows.append(["tip/shaft accuracy", "—",
+                 *(f"{100 * d['models'][m]['tip_shaft_accuracy']:.1f} %"
+                   for m in ("line", "mechanics")), "", ""])
+    rep.table(["", "paper (mm)", "line, test (mm)", "mechanics, test (mm)",
+               "line, train s.e.", "mechanics, train s.e."], rows)
+    rep.paragraph(f"Tip contact: within {cfg.tip_zone_mm:g} mm of the tip (r ≥ "
+                  f"{140 - cfg.tip_zone_mm:g} mm), decided on the estimated distance.")
+    rep.figure("distance.png", "Peak deflection against contact distance (training contacts) "
+               "with each whisker's line (solid) and mechanics fit (dashed).")
+    rep.heading("Accuracy against window length")
+    lep = PAPER["lepora2010"]
+    rep.paragraph(
+        f"Split by run (70/30, {cfg.n_splits} repeats; baselines {cfg.baseline_splits}), "
+        f"{cfg.runs_per_class} runs × {cfg.seconds_per_class / cfg.runs_per_class:g} s per "
+        f"texture. Lepora et al. (2010): ≈ {lep['one_stream_percent']:.0f} % with one stream, "
+        f"≈ {lep['both_streams_percent']:.0f} % with both; ≈ {1000 * lep['good_window_s']:.0f} "
+        f"ms good, {1000 * lep['best_window_s']:.0f} ms best."
+    )
+    rows_by = {}
+    for r in res["window_sweep"]["rows"]:
+        rows_by.setdefault((r["model"], r["stream"]), {})[r["window_s"]] = r
+    wins = sorted({r["window_s"] for r in res["window_sweep"]["rows"]})
+    table = []
+    for (model, stream), byw in rows_by.items():
+        table.append([f"{model}, {stream}", *(
+            f"{100 * byw[w]['accuracy_mean']:.1f} ± {100 * byw[w]['accuracy_std']:.1f}"
+            if w in byw else "—" for w in wins)])
+    rep.table(["model", *(f"{1000 * w:g} ms" for w in wins)], table)
+    rep.figure("window_accuracy.png", "Accuracy (%) against window length, split by run; "
+               "grey marks: Lepora et al.'s figures.")
+    return rep
