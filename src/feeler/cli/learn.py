@@ -84,6 +84,11 @@ def _subsets(items: list[str]) -> dict[str, list[str]]:
     return out
 
 
+def _model_label(args: argparse.Namespace) -> str:
+    """``mlp/paper8``; models that read raw samples (naive Bayes) have no feature set."""
+    return args.model if args.model == "naive-bayes" else f"{args.model}/{args.features}"
+
+
 def cmd_evaluate(args: argparse.Namespace) -> int:
     ds = load(args)
     w = make_windows(ds, window_s=args.window_s, hop_s=args.hop_s, straddle=args.straddle)
@@ -116,7 +121,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     out = res.to_dict()
     label = "random split of windows (paper)" if args.protocol == "paper" else "split by run"
     print(
-        f"{args.model}/{args.features}, {args.window_s:g} s windows, {label}, {args.splits} splits: "
+        f"{_model_label(args)}, {args.window_s:g} s windows, {label}, {args.splits} splits: "
         f"accuracy {100 * res.accuracy_mean:.2f} ± {100 * res.accuracy_std:.2f} % "
         f"({res.n_windows} windows, {res.n_runs} runs)"
     )
@@ -156,7 +161,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         ),
     )
     print(
-        f"trained {args.model}/{args.features} on {len(w)} windows of {args.window_s:g} s "
+        f"trained {_model_label(args)} on {len(w)} windows of {args.window_s:g} s "
         f"({len(est.classes_)} classes); saved {args.out}"
     )
     return 0
