@@ -18,9 +18,9 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $@ $(VENV)/.installed
 
-## make run: the main job — reproduce the rod paper on the built-in synthetic data.
+## make run: the main job — reproduce both papers on the built-in synthetic data.
 run: $(VENV)/.installed
-	$(BIN)/feeler reproduce giguere2009 --out $(OUT)
+	$(BIN)/feeler reproduce all --out $(OUT)
 
 ## make test: lint, then the whole test suite.
 test: $(VENV)/.installed-test lint
