@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from feeler import __version__
-from feeler.cli import data, learn, reproduce, whisker
+from feeler.cli import data, learn, reproduce, sim, whisker
 from feeler.errors import FeelerError
 
 
@@ -24,6 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.register(sub)
     data.register(sub)
     learn.register(sub)
+    sim.register(sub)
     whisker.register(sub)
     return parser
 

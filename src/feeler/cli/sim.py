@@ -1,0 +1,129 @@
+"""``feeler sim contour``: a blind robot follows a paving track by feel (rod paper, §V)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from feeler import __version__
+from feeler.cli.common import dump_json, progress
+from feeler.control import FollowerConfig, run_contour
+from feeler.errors import DataError, ParameterError
+from feeler.reproduce.contour import SENSORS, ContourExperimentConfig, build_setup
+from feeler.sim import RasterTrack
+from feeler.viz import save_figure
+from feeler.viz.trajectory import trajectory_figure
+from feeler.world import load_map, make_track
+
+
+def _csv(text: str) -> tuple[str, ...]:
+    return tuple(t.strip() for t in text.split(",") if t.strip())
+
+
+def _pose(text: str) -> np.ndarray:
+    try:
+        values = [float(t) for t in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not np.all(np.isfinite(values)):
+        raise argparse.ArgumentTypeError(f"expected X,Y,THETA (m, m, rad), got {text!r}")
+    return np.array(values)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sim", help="simulations with plots and metrics")
+    sims = p.add_subparsers(dest="sim", required=True, metavar="SIMULATION")
+    c = sims.add_parser(
+        "contour",
+        help="contour following on a paving track with two rod sensors (Giguère & Dudek 2009)",
+        description="Drive a robot with two rod sensors around a paving track on grass. Its "
+        "only sense of the track is the paper's classifier (8 features, MLP 20-20) on the "
+        "sensors' latest windows; the sensors play back recorded test runs (or synthesise "
+        "signal) of the terrain under them. Reports how often each sensor is on the track, "
+        "the loops completed and whether the robot got lost (exit status 1 if it did).",
+    )
+    c.add_argument("--map", default=None, metavar="FILE",
+                   help="map file (YAML + PNG) of a paving loop on grass; default: the "
+                   "generated track. Laps are then counted by winding angle")
+    c.add_argument("--start", type=_pose, default=None, metavar="X,Y,THETA",
+                   help="start pose on a --map (default: found on the loop)")
+    c.add_argument("--loops", type=int, default=10, help="loops to drive (default 10)")
+    c.add_argument("--max-sim-s", type=float, default=None,
+                   help="simulated time limit, s (default: 60 s + 4 × loops × lap length / V)")
+    c.add_argument("--seed", type=int, default=0, help="seeds data, classifier, track and run")
+    c.add_argument("--sensor", default="playback", choices=SENSORS,
+                   help="play back the held-out test runs (the paper's way) or synthesise")
+    c.add_argument("--window-s", type=float, default=1.0, help="classifier window, s")
+    c.add_argument("--decision-s", type=float, default=0.2, help="time between decisions, s")
+    c.add_argument("--turn-rate", type=float, default=None, metavar="RAD_PER_S",
+                   help=f"θ̇_TR (default {FollowerConfig().turn_rate_radps:g} rad/s)")
+    c.add_argument("--seconds-per-class", type=float, default=300.0,
+                   help="synthetic data per surface, s (default 300)")
+    c.add_argument("--runs-per-class", type=int, default=6,
+                   help="synthetic runs per surface (default 6; about 30 %% are held out)")
+    c.add_argument("--surfaces", type=_csv, default=None, metavar="A,B,...",
+                   help="surfaces to train on (default: the paper's ten)")
+    c.add_argument("--difficulty", type=float, default=1.0, help="synthetic data difficulty")
+    c.add_argument("--out", default=None, metavar="DIR", help="write trajectory.png here")
+    c.add_argument("--json", default=None, metavar="OUT",
+                   help="write the metrics as JSON ('-': stdout)")
+    c.add_argument("--no-progress", action="store_true")
+    c.set_defaults(func=cmd_contour)
+
+
+def _track(args: argparse.Namespace, track_terrain: str):
+    if args.map is None:
+        if args.start is not None:
+            raise ParameterError("--start needs --map (the generated track has its own start)")
+        return make_track(rng=np.random.default_rng(args.seed))
+    world = load_map(args.map)
+    terrain = world.terrain
+    if track_terrain not in terrain.legend:
+        raise DataError(f"{args.map}: a contour track must be {track_terrain!r} on grass; the "
+                        f"map's terrains are {', '.join(terrain.legend)}")
+    return RasterTrack.from_map(terrain, track_terrain=track_terrain, start_pose=args.start)
+
+
+def cmd_contour(args: argparse.Namespace) -> int:
+    t0 = time.perf_counter()
+    follower = FollowerConfig() if args.turn_rate is None else FollowerConfig(
+        turn_rate_radps=args.turn_rate)
+    cfg = ContourExperimentConfig(
+        loops=args.loops, seed=args.seed, seconds_per_class=args.seconds_per_class,
+        runs_per_class=args.runs_per_class, difficulty=args.difficulty,
+        surfaces=args.surfaces, window_s=args.window_s, decision_s=args.decision_s,
+        sensor=args.sensor, follower=follower, max_sim_s=args.max_sim_s,
+        figure_loops=min(10, args.loops),
+    )
+    track = _track(args, cfg.run.track_terrain)
+    setup = build_setup(cfg, track=track)
+    setup_s = time.perf_counter() - t0
+    print(f"track {track.length_m:.0f} m; {setup.info['sensor']}; classifier on "
+          f"{setup.info['train_windows']} windows of {len(setup.info['classes'])} surfaces "
+          f"({setup_s:.0f} s)", file=sys.stderr)
+    with progress(cfg.loops, "loops", enabled=not args.no_progress) as tick:
+        result = run_contour(setup.track, setup.sensor, setup.classifier, setup.follower,
+                             loops=cfg.loops, max_sim_s=cfg.max_sim_s, seed=cfg.seed,
+                             progress=tick, config=cfg.run)
+    out = result.to_dict()
+    out.update(setup_seconds=round(setup_s, 2), map=args.map or "generated track",
+               track_length_m=float(track.length_m), sensor=args.sensor,
+               window_s=args.window_s, decision_s=args.decision_s,
+               feeler_version=__version__, setup=setup.info)
+    state = f"LOST ({result.lost_reason})" if result.lost else "not lost"
+    print(f"{result.loops}/{cfg.loops} loops, {state}; left sensor on the track "
+          f"{100 * result.left_on_track:.1f} %, right {100 * result.right_on_track:.1f} %; "
+          f"{result.sim_seconds:.0f} s simulated in {result.wall_seconds:.1f} s "
+          f"({result.realtime_factor:.0f}× real time)")
+    if args.out is not None:
+        folder = Path(args.out)
+        folder.mkdir(parents=True, exist_ok=True)
+        path = save_figure(trajectory_figure(setup.track, result, loops=cfg.figure_loops),
+                           folder / "trajectory.png")
+        out["figure"] = str(path)
+    dump_json(out, args.json)
+    return 0 if not result.lost else 1
