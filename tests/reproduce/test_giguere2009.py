@@ -15,7 +15,15 @@ from feeler.reproduce.giguere2009 import Giguere2009Config
 def tiny_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
     cfg = Giguere2009Config(
-        windows_s=(1.0, 2.0), n_splits=2, pca_splits=1, seconds_per_class=8.0, runs_per_class=2
+        windows_s=(1.0, 2.0),
+        n_splits=2,
+        pca_splits=1,
+        seconds_per_class=8.0,
+        runs_per_class=2,
+        contour_loops=1,
+        contour_seconds_per_class=40.0,
+        contour_runs_per_class=4,
+        contour_surfaces=("grass", "paving"),
     )
     calls = []
 
@@ -30,6 +38,7 @@ def tiny_report(tmp_path_factory):
 def test_writes_report_figures_and_results(tiny_report):
     out, res, _ = tiny_report
     for name in (
+        "trajectory.png",
         "report.md",
         "report.html",
         "results.json",
@@ -75,6 +84,16 @@ def test_pca_sweep_covers_every_dimension(tiny_report):
         assert sweep["n_components"] == list(range(1, 9))
         assert len(sweep["test_mean"]) == 8
     assert ("PCA sweep (runs)", 8) in calls
+
+
+def test_contour_section_reports_a_completed_loop(tiny_report):
+    out, res, _ = tiny_report
+    c = res["contour"]["result"]
+    assert c["loops"] == 1 and not c["lost"]
+    assert 0.5 < c["left_on_track"] <= 1.0 and 0.5 < c["right_on_track"] <= 1.0
+    assert (out / "trajectory.png").stat().st_size > 0
+    md = (out / "report.md").read_text()
+    assert "contour following" in md and "| right sensor on the track (%) | 94.2 |" in md
 
 
 def test_bad_config_is_refused():

@@ -27,6 +27,11 @@ from feeler.errors import DataError, ParameterError
 from feeler.evaluation import evaluate, pca_sweep
 from feeler.features import kurtosis, skewness
 from feeler.models import make_model
+from feeler.reproduce.contour import (
+    ContourExperimentConfig,
+    add_contour_section,
+    run_contour_experiment,
+)
 from feeler.reproduce.report import Report
 from feeler.signals import Dataset, Recording, load_dataset, make_windows
 from feeler.synth import OUTDOOR, phase_randomize, synth_rod_dataset
@@ -86,11 +91,15 @@ class Giguere2009Config:
     difficulty: float = 1.0
     beyond_features: str = "rich"
     seed: int = 0
+    contour_loops: int = 300
+    contour_seconds_per_class: float = 300.0
+    contour_runs_per_class: int = 6
+    contour_surfaces: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if not self.windows_s or min(self.windows_s) <= 0:
             raise ParameterError(f"windows_s must be positive lengths, got {self.windows_s}")
-        for name in ("n_splits", "pca_splits", "runs_per_class"):
+        for name in ("n_splits", "pca_splits", "runs_per_class", "contour_loops"):
             if int(getattr(self, name)) < 1:
                 raise ParameterError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.seconds_per_class <= 0:
@@ -100,7 +109,17 @@ class Giguere2009Config:
     def quick(cls, **changes: Any) -> Giguere2009Config:
         """A small configuration for a smoke run in well under a minute."""
         return replace(
-            cls(n_splits=4, pca_splits=2, seconds_per_class=48.0, runs_per_class=3), **changes
+            cls(
+                n_splits=4,
+                pca_splits=2,
+                seconds_per_class=48.0,
+                runs_per_class=3,
+                contour_loops=2,
+                contour_seconds_per_class=40.0,
+                contour_runs_per_class=4,
+                contour_surfaces=("grass", "paving"),
+            ),
+            **changes,
         )
 
 
@@ -258,6 +277,21 @@ def run(
         )
         results["pca"][proto] = sweep.to_dict()
 
+    if data is None or {"grass", "paving"} <= set(ds.classes):
+        ccfg = ContourExperimentConfig(
+            loops=cfg.contour_loops,
+            seed=cfg.seed,
+            seconds_per_class=cfg.contour_seconds_per_class,
+            runs_per_class=cfg.contour_runs_per_class,
+            surfaces=cfg.contour_surfaces,
+            figure_loops=min(10, cfg.contour_loops),
+        )
+        results["contour"] = run_contour_experiment(
+            out, config=ccfg, progress=progress, recordings=None if data is None else ds.recordings
+        )
+    else:
+        logger.info("no grass and paving classes in %s: contour following skipped", data)
+
     rng = np.random.default_rng(cfg.seed)
     x, xr, rate, fig3 = _fig3(ds, rng)
     results["phase_randomization"] = fig3
@@ -397,6 +431,13 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         + PAPER["pca_note"]
         + ".",
     )
+    if "contour" in res:
+        add_contour_section(rep, res["contour"])
+        rep.paragraph(
+            f"This report drives {res['contour']['config']['loops']} loops to keep `make run` "
+            "short; the paper's claim (> 1000 loops) is checked with "
+            "`feeler sim contour --loops 1000 --json contour.json` (about 4 minutes)."
+        )
     rep.heading("Fig. 2 — signals")
     rep.figure("signals.png", "Rod-tip acceleration over several surfaces (0.5 s each).")
     rep.heading("Fig. 3 — phase randomisation")

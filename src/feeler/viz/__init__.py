@@ -11,6 +11,7 @@ from feeler.viz.figures import (
     save_figure,
     signal_panel_figure,
 )
+from feeler.viz.trajectory import trajectory_figure
 from feeler.viz.whisker import (
     distance_fit_figure,
     texture_trace_figure,
@@ -25,5 +26,6 @@ __all__ = [
     "save_figure",
     "signal_panel_figure",
     "texture_trace_figure",
+    "trajectory_figure",
     "window_accuracy_figure",
 ]
