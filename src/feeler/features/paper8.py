@@ -52,17 +52,18 @@ def central_moments(x: np.ndarray) -> tuple[np.ndarray, ...]:
     """
     shape = x.shape[:-1]
     flat = x.reshape(-1, x.shape[-1])
-    n = flat.shape[-1]
     mu = flat.mean(axis=-1)
     d = flat - mu[:, None]
     p = d * d
-    m2 = p.sum(axis=-1) / n
-    m3 = np.einsum("ij,ij->i", p, d) / n
+    m = np.empty((4, flat.shape[0]))
+    p.sum(axis=-1, out=m[0])
+    np.einsum("ij,ij->i", p, d, out=m[1])
     p *= p
-    m4 = p.sum(axis=-1) / n
+    p.sum(axis=-1, out=m[2])
     p *= d
-    m5 = p.sum(axis=-1) / n
-    return tuple(v.reshape(shape) for v in (mu, m2, m3, m4, m5))
+    p.sum(axis=-1, out=m[3])
+    m /= flat.shape[-1]
+    return mu.reshape(shape), *(v.reshape(shape) for v in m)
 
 
 def standardise(
@@ -78,12 +79,13 @@ def standardise(
     """
     scale = 1e-14 * np.abs(mu)
     ok = m2 > scale * scale
-    s = np.sqrt(np.where(ok, m2, 1.0))
-    s2 = s * s
-    skew = np.where(ok, m3 / (s2 * s), 0.0)
-    kurt = np.where(ok, m4 / (s2 * s2) - 3.0, 0.0)
-    mom5 = np.where(ok, m5 / (s2 * s2 * s), 0.0)
-    return skew, kurt, mom5
+    inv = 1.0 / np.where(ok, m2, 1.0)  # 1 / m2
+    root = np.sqrt(inv)  # 1 / sqrt(m2)
+    inv2 = inv * inv
+    skew = m3 * inv * root
+    kurt = m4 * inv2 - 3.0
+    mom5 = m5 * inv2 * root
+    return skew * ok, kurt * ok, mom5 * ok
 
 
 def standardised_moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
