@@ -59,65 +59,69 @@ class _Bars:
             self.bar = None
 
 
-def _run_crunchbot2011(args: argparse.Namespace, out: str, bars: _Bars) -> None:
-    from feeler.reproduce import crunchbot2011
-
-    cfg_cls = crunchbot2011.Crunchbot2011Config
+def _config(cfg_cls, args: argparse.Namespace):
+    """The paper's configuration (``quick()`` with ``--quick``) with the command-line changes."""
     changes: dict = {"seed": args.seed}
     if args.splits is not None:
         changes["n_splits"] = args.splits
     if args.windows_s is not None:
         changes["windows_s"] = args.windows_s
-    cfg = cfg_cls.quick(**changes) if args.quick else cfg_cls(**changes)
+    return cfg_cls.quick(**changes) if args.quick else cfg_cls(**changes)
+
+
+def _run_crunchbot2011(args: argparse.Namespace, out: str, bars: _Bars) -> None:
+    from feeler.reproduce import crunchbot2011
+
+    cfg = _config(crunchbot2011.Crunchbot2011Config, args)
     with backend(args), contextlib.closing(bars):
         res = crunchbot2011.run(out, config=cfg, progress=bars)
-    print(
-        f"crunchbot2011: report written to {out}/report.md and {out}/report.html "
-        f"({res['seconds']:.0f} s)"
-    )
+    _written("crunchbot2011", out, res)
     for model, d in res["distance"]["models"].items():
         se = d["std_error_mm"]
         per = ", ".join(f"{se[str(k + 1)]:.2f}" for k in range(res["distance"]["n_whiskers"]))
         print(f"  distance {model:<9} s.e. {per} mm; combined {se['combined']:.2f} mm")
 
 
-def cmd_reproduce(args: argparse.Namespace) -> int:
+def _run_giguere2009(args: argparse.Namespace, out: str, bars: _Bars) -> None:
     from feeler.reproduce import giguere2009
 
+    cfg = _config(giguere2009.Giguere2009Config, args)
+    with backend(args), contextlib.closing(bars):
+        res = giguere2009.run(
+            out,
+            data=args.data,
+            data_format=args.format,
+            channels=args.channels,
+            config=cfg,
+            progress=bars,
+        )
+    _written("giguere2009", out, res)
+    for key, d in res["table1"].items():
+        mean, std = 100 * d["accuracy_mean"], 100 * d["accuracy_std"]
+        print(f"  paper8 {key:<10} {mean:5.1f} ± {std:.1f} %")
+    if "contour" in res:
+        c = res["contour"]["result"]
+        print(
+            f"  contour    {c['loops']} loops, lost: {c['lost']}, on track: left "
+            f"{100 * c['left_on_track']:.1f} %, right {100 * c['right_on_track']:.1f} %"
+        )
+
+
+def _written(paper: str, out: str, res: dict) -> None:
+    print(
+        f"{paper}: report written to {out}/report.md and {out}/report.html ({res['seconds']:.0f} s)"
+    )
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
     papers = PAPERS if args.paper == "all" else (args.paper,)
     if args.paper == "crunchbot2011" and args.data is not None:
         raise ParameterError(
             "--data is not supported by crunchbot2011 (it runs on synthetic whiskers), "
             f"got --data {args.data}"
         )
+    runners = {"giguere2009": _run_giguere2009, "crunchbot2011": _run_crunchbot2011}
     for paper in papers:
         out = args.out if len(papers) == 1 else f"{args.out}/{paper}"
-        bars = _Bars(enabled=not args.no_progress)
-        if paper == "crunchbot2011":
-            _run_crunchbot2011(args, out, bars)
-            continue
-        cfg_cls = giguere2009.Giguere2009Config
-        changes = {"seed": args.seed}
-        if args.splits is not None:
-            changes["n_splits"] = args.splits
-        if args.windows_s is not None:
-            changes["windows_s"] = args.windows_s
-        cfg = cfg_cls.quick(**changes) if args.quick else cfg_cls(**changes)
-        with backend(args), contextlib.closing(bars):
-            res = giguere2009.run(
-                out,
-                data=args.data,
-                data_format=args.format,
-                channels=args.channels,
-                config=cfg,
-                progress=bars,
-            )
-        print(
-            f"{paper}: report written to {out}/report.md and {out}/report.html "
-            f"({res['seconds']:.0f} s)"
-        )
-        for key, d in res["table1"].items():
-            print(
-                f"  paper8 {key:<10} {100 * d['accuracy_mean']:5.1f} ± {100 * d['accuracy_std']:.1f} %"
-            )
+        runners[paper](args, out, _Bars(enabled=not args.no_progress))
     return 0
