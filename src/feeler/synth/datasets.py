@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import os
 import zlib
 from collections.abc import Sequence
@@ -20,6 +19,7 @@ import numpy as np
 
 from feeler.errors import ParameterError
 from feeler.signals import LabelSegment, Recording, write_wav
+from feeler.synth._checks import positive
 from feeler.synth.presets import GIGUERE2009_SURFACES, SurfacePreset, get_preset
 from feeler.synth.rod import RodParameters, as_generator, simulate_rod
 
@@ -48,16 +48,6 @@ def _seed_info(rng: Any) -> dict[str, Any]:
             "spawn_key": [int(k) for k in ss.spawn_key],
         }
     return {"seed": None}
-
-
-def _check_number(name: str, value: Any, *, minimum: float, strict: bool) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or (v <= minimum if strict else v < minimum):
-        raise ParameterError(f"{name} must be {'>' if strict else '>='} {minimum:g}, got {value}")
-    return v
 
 
 def synth_rod_recording(
@@ -95,10 +85,10 @@ def synth_rod_recording(
         seed.
     """
     preset = get_preset(surface)
-    duration_s = _check_number("duration_s", duration_s, minimum=0, strict=True)
-    rate_hz = _check_number("rate_hz", rate_hz, minimum=0, strict=True)
-    speed_mps = _check_number("speed_mps", speed_mps, minimum=0, strict=True)
-    difficulty = _check_number("difficulty", difficulty, minimum=0, strict=False)
+    duration_s = positive("duration_s", duration_s)
+    rate_hz = positive("rate_hz", rate_hz)
+    speed_mps = positive("speed_mps", speed_mps)
+    difficulty = positive("difficulty", difficulty, strict=False)
     n = int(round(duration_s * rate_hz))
     if n < 1:
         raise ParameterError(f"duration_s={duration_s} is shorter than one sample at {rate_hz} Hz")
@@ -132,7 +122,7 @@ def run_seed(seed: int, surface: str, run: int) -> np.random.SeedSequence:
 def _check_dataset_args(
     seconds_per_class: Any, runs_per_class: Any, surfaces: Sequence[str], seed: Any
 ) -> tuple[float, int, tuple[str, ...]]:
-    secs = _check_number("seconds_per_class", seconds_per_class, minimum=0, strict=True)
+    secs = positive("seconds_per_class", seconds_per_class)
     if isinstance(runs_per_class, bool) or not isinstance(runs_per_class, int | np.integer):
         raise ParameterError(f"runs_per_class must be an integer >= 1, got {runs_per_class!r}")
     if runs_per_class < 1:
@@ -269,9 +259,9 @@ def synth_rod_sequence(
     items = list(surfaces_and_durations)
     if not items:
         raise ParameterError("surfaces_and_durations must hold at least one (surface, seconds)")
-    rate_hz = _check_number("rate_hz", rate_hz, minimum=0, strict=True)
-    speed_mps = _check_number("speed_mps", speed_mps, minimum=0, strict=True)
-    difficulty = _check_number("difficulty", difficulty, minimum=0, strict=False)
+    rate_hz = positive("rate_hz", rate_hz)
+    speed_mps = positive("speed_mps", speed_mps)
+    difficulty = positive("difficulty", difficulty, strict=False)
     segments, labels, bounds = [], [], [0]
     for i, item in enumerate(items):
         try:
@@ -281,7 +271,7 @@ def synth_rod_sequence(
                 f"item {i} must be a (surface, duration_s) pair, got {item!r}"
             ) from None
         preset = get_preset(surface)
-        seconds = _check_number(f"duration_s of item {i}", seconds, minimum=0, strict=True)
+        seconds = positive(f"duration_s of item {i}", seconds)
         bounds.append(int(round(bounds[-1] + seconds * rate_hz)))
         count = bounds[-1] - bounds[-2]
         if count < 1:

@@ -31,6 +31,7 @@ import numpy as np
 
 from feeler._registry import Registry
 from feeler.errors import ParameterError
+from feeler.synth._checks import check_number
 
 __all__ = [
     "CONFUSIONS",
@@ -160,25 +161,16 @@ class SurfacePreset:
         if not isinstance(self.name, str) or not self.name:
             raise ParameterError(f"name must be a non-empty string, got {self.name!r}")
         for key in _POSITIVE:
-            _check(key, getattr(self, key), lambda v: v > 0, "> 0")
+            check_number(key, getattr(self, key), lambda v: v > 0, "> 0")
         for key in _NON_NEGATIVE:
-            _check(key, getattr(self, key), lambda v: v >= 0, ">= 0")
+            check_number(key, getattr(self, key), lambda v: v >= 0, ">= 0")
         for key in _FRACTIONS:
-            _check(key, getattr(self, key), lambda v: 0 <= v < 1, "in [0, 1)")
-        _check("hurst", self.hurst, lambda v: 0 < v <= 1.5, "in (0, 1.5]")
+            check_number(key, getattr(self, key), lambda v: 0 <= v < 1, "in [0, 1)")
+        check_number("hurst", self.hurst, lambda v: 0 < v <= 1.5, "in (0, 1.5]")
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters as a plain dict (for metadata and JSON)."""
         return asdict(self)
-
-
-def _check(key: str, value: Any, ok: Any, what: str) -> None:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{key} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or not ok(v):
-        raise ParameterError(f"{key} must be {what}, got {value}")
 
 
 #: The rod-sensor surface presets, by name.
@@ -354,7 +346,7 @@ def effective_preset(
     rng : numpy.random.Generator, optional
         Draws the run-to-run variation; without it only the pull is applied.
     """
-    _check("difficulty", difficulty, lambda v: v >= 0, ">= 0")
+    check_number("difficulty", difficulty, lambda v: v >= 0, ">= 0")
     preset = get_preset(surface)
     pulls = [(ROD_PRESETS.get(n), w * difficulty) for n, w in CONFUSIONS.get(preset.name, ())]
     total = sum(w for _, w in pulls)

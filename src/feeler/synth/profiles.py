@@ -21,6 +21,7 @@ from scipy import fft as sfft
 from scipy import ndimage, signal
 
 from feeler.errors import ParameterError
+from feeler.synth._checks import positive
 from feeler.synth.presets import SurfacePreset, get_preset
 
 __all__ = [
@@ -33,13 +34,6 @@ __all__ = [
     "tile_profile",
     "tip_envelope",
 ]
-
-
-def _positive(name: str, value: float) -> float:
-    v = float(value)
-    if not np.isfinite(v) or v <= 0:
-        raise ParameterError(f"{name} must be > 0, got {value}")
-    return v
 
 
 def roughness_profile(
@@ -303,8 +297,8 @@ def surface_profile(
     (1001,)
     """
     p = get_preset(preset)
-    length_m = _positive("length_m", length_m)
-    spacing_m = _positive("spacing_m", spacing_m)
+    length_m = positive("length_m", length_m)
+    spacing_m = positive("spacing_m", spacing_m)
     if not isinstance(rng, np.random.Generator):
         raise ParameterError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     n = int(np.ceil(length_m / spacing_m - 1e-9)) + 1

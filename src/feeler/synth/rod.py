@@ -43,6 +43,7 @@ import numpy as np
 from scipy import signal
 
 from feeler.errors import ParameterError
+from feeler.synth._checks import check_number, positive
 from feeler.synth.presets import SurfacePreset, effective_preset, get_preset
 from feeler.synth.profiles import surface_profile, tip_envelope
 from feeler.synth.sensor import drifting_resonance, lowpass, quantize
@@ -120,28 +121,19 @@ class RodParameters:
             "tip_radius_m", "preload_mps2", "resonance_hz", "sensor_bandwidth_hz",
             "full_scale_mps2", "speed_corr_s", "spacing_m", "max_climb_mps",
         ):
-            _require(key, getattr(self, key), lambda v: v > 0, "> 0")
+            check_number(key, getattr(self, key), lambda v: v > 0, "> 0")
         for key in (
             "noise_rms_mps2", "speed_variation", "offset_rms_mps2", "lead_in_s",
             "resonance_variation",
         ):
-            _require(key, getattr(self, key), lambda v: v >= 0, ">= 0")
-        _require("damping_ratio", self.damping_ratio, lambda v: 0 < v < 1, "in (0, 1)")
+            check_number(key, getattr(self, key), lambda v: v >= 0, ">= 0")
+        check_number("damping_ratio", self.damping_ratio, lambda v: 0 < v < 1, "in (0, 1)")
         if not isinstance(self.oversample, int | np.integer) or self.oversample < 1:
             raise ParameterError(f"oversample must be an integer >= 1, got {self.oversample!r}")
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters as a plain dict."""
         return asdict(self)
-
-
-def _require(key: str, value: Any, ok: Any, what: str) -> None:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{key} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or not ok(v):
-        raise ParameterError(f"{key} must be {what}, got {value}")
 
 
 def as_generator(rng: np.random.Generator | int | np.random.SeedSequence) -> np.random.Generator:
@@ -443,10 +435,10 @@ def rod_signal(
     >>> x.shape, bool(x.min() >= -1 and x.max() < 1), len(np.unique(x)) <= 256
     ((2000,), True, True)
     """
-    duration_s = _positive("duration_s", duration_s)
-    rate_hz = _positive("rate_hz", rate_hz)
-    speed_mps = _positive("speed_mps", speed_mps)
-    _require("difficulty", difficulty, lambda v: v >= 0, ">= 0")
+    duration_s = positive("duration_s", duration_s)
+    rate_hz = positive("rate_hz", rate_hz)
+    speed_mps = positive("speed_mps", speed_mps)
+    check_number("difficulty", difficulty, lambda v: v >= 0, ">= 0")
     n = int(round(duration_s * rate_hz))
     if n < 1:
         raise ParameterError(f"duration_s={duration_s} is shorter than one sample at {rate_hz} Hz")
@@ -457,6 +449,3 @@ def rod_signal(
     return x
 
 
-def _positive(name: str, value: Any) -> float:
-    _require(name, value, lambda v: v > 0, "> 0")
-    return float(value)

@@ -25,6 +25,7 @@ import numpy as np
 
 from feeler.errors import ParameterError
 from feeler.signals import Recording
+from feeler.synth._checks import positive
 from feeler.synth.datasets import run_seed
 from feeler.synth.rod import as_generator, lognormal_process
 from feeler.synth.sensor import lowpass, quantize, resonator
@@ -58,14 +59,6 @@ WHISK_RATE_RADPS = math.pi / 24
 TRAINING_DISTANCES_MM = (90.0, 100.0, 110.0, 120.0, 130.0, 140.0)
 
 
-def _positive(name: str, value, *, strict: bool = True) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or (v <= 0 if strict else v < 0):
-        raise ParameterError(f"{name} must be {'>' if strict else '>='} 0, got {value!r}")
-    return v
 
 
 # -- beam mechanics -------------------------------------------------------------------------
@@ -147,14 +140,14 @@ def whisker_contact(
         ``wx, wy`` in full-scale units.
     """
     w = whisker or WhiskerParameters()
-    rate = _positive("rate_hz", rate_hz)
-    n = int(round(_positive("duration_s", duration_s) * rate))
-    sweep = _positive("sweep_rad", sweep_rad)
+    rate = positive("rate_hz", rate_hz)
+    n = int(round(positive("duration_s", duration_s) * rate))
+    sweep = positive("sweep_rad", sweep_rad)
     g_sweep, g_pos, g_angle, g_noise = rng.spawn(4)
     r = float(np.clip(r_mm + position_jitter_mm * g_pos.standard_normal(), 1.0, w.outside_mm))
     beam_compliance_mm_per_n(r_mm, w)  # validates r_mm
     peak = sweep * math.exp(sweep_jitter * g_sweep.standard_normal())
-    t = np.arange(n) / rate - _positive("onset_s", onset_s, strict=False)
+    t = np.arange(n) / rate - positive("onset_s", onset_s, strict=False)
     t_turn = peak / WHISK_RATE_RADPS
     phi = np.where(t < t_turn, WHISK_RATE_RADPS * t, peak - WHISK_RATE_RADPS * (t - t_turn))
     phi = np.clip(phi, 0.0, None)
@@ -298,8 +291,8 @@ def whisker_brush_signal(
     """
     tex = WHISKER_TEXTURES.get(texture) if isinstance(texture, str) else texture
     w = whisker or WhiskerParameters()
-    v = _positive("speed_mps", speed_mps)
-    rate = _positive("rate_hz", rate_hz)
+    v = positive("speed_mps", speed_mps)
+    rate = positive("rate_hz", rate_hz)
     n = int(n_samples)
     if n < 1:
         raise ParameterError(f"n_samples must be >= 1, got {n_samples!r}")
@@ -315,7 +308,7 @@ def whisker_brush_signal(
     x = p * (np.stack([wx, np.zeros(n)]) + fib + rough)
     times: list[float] = []
     if tile_m is not None:
-        border, times = _borders(n, v, rate, _positive("tile_m", tile_m), first_border_m, g_b)
+        border, times = _borders(n, v, rate, positive("tile_m", tile_m), first_border_m, g_b)
         x += border
     x = w.gain * np.stack([resonator(x[i], w.natural_hz, w.damping, rate) for i in range(2)])
     x += w.noise_rms * g_noise.standard_normal(x.shape)
@@ -352,7 +345,7 @@ def whisker_brush_recording(
     """
     tex = WHISKER_TEXTURES.get(texture) if isinstance(texture, str) else texture
     rate = float(signal_kw.pop("rate_hz", RATE_HZ))
-    n = int(round(_positive("duration_s", duration_s) * rate))
+    n = int(round(positive("duration_s", duration_s) * rate))
     x, times = whisker_brush_signal(
         tex, n, rng=as_generator(rng), speed_mps=speed_mps, rate_hz=rate, **signal_kw
     )
@@ -377,7 +370,7 @@ def synth_whisker_texture_dataset(
 
     Run ``k`` of texture ``T`` is seeded by :func:`feeler.synth.run_seed` ``(seed, T, k)``.
     """
-    secs = _positive("seconds_per_class", seconds_per_class)
+    secs = positive("seconds_per_class", seconds_per_class)
     runs = runs_per_class
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise ParameterError(f"runs_per_class must be an integer >= 1, got {runs_per_class!r}")
