@@ -14,7 +14,7 @@ from feeler.features.sets import FEATURE_SETS, FitState
 
 __all__ = ["FeatureExtractor", "as_windows"]
 
-_BLOCK_SAMPLES = 1 << 16
+_BLOCK_SAMPLES = 1 << 17
 
 
 def as_windows(X: np.ndarray) -> np.ndarray:
@@ -136,7 +136,7 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
             )
         spec = FEATURE_SETS.get(self.features)
         state = FitState(self.thresholds_)
-        # Blocks of 64 k samples (512 kB) keep every pass of the feature maths in cache.
+        # Blocks of 128 k samples (1 MB) keep the passes of the feature maths in cache.
         block = max(1, _BLOCK_SAMPLES // (W.shape[1] * W.shape[2]))
         out = np.empty((W.shape[0], W.shape[1] * len(spec.names)))
         for i in range(0, W.shape[0], block):

@@ -172,14 +172,16 @@ def uniform_crossings(x: np.ndarray, *, low: float, step: float, n_levels: int) 
     u += 1.0 - low * inv
     np.clip(u, 0.0, float(n_levels), out=u)
     k = u.astype(np.int8 if n_levels < 64 else np.int32)
-    d = np.diff(k, axis=-1)
+    d = np.subtract(k[..., 1:], k[..., :-1])
     np.abs(d, out=d)
     return d.sum(axis=-1, dtype=np.int64).astype(float)
 
 
 def total_variation(x: np.ndarray) -> np.ndarray:
     """Feature 7, the total variation :math:`\\sum_{t=1}^{W-1} |a(t) - a(t+1)|`."""
-    return np.abs(np.diff(x, axis=-1)).sum(axis=-1)
+    d = np.subtract(x[..., 1:], x[..., :-1])
+    np.abs(d, out=d)
+    return d.sum(axis=-1)
 
 
 def upper_spectrum(x: np.ndarray) -> np.ndarray:

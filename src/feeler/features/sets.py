@@ -72,37 +72,26 @@ PAPER8_NAMES = (
 )
 
 
-def _crossings(x: np.ndarray, state: FitState) -> np.ndarray:
+def _crossings(x: np.ndarray, state: FitState, out: np.ndarray) -> None:
+    """Feature 6 of every channel into ``out`` (n_windows, n_channels), uniform levels."""
     th = state.thresholds
     n = th.shape[1]
     step = (th[:, -1] - th[:, 0]) / (n - 1) if n > 1 else np.ones(len(th))
-    return np.stack(
-        [
-            paper8.uniform_crossings(x[:, c], low=th[c, 0], step=float(step[c]), n_levels=n)
-            for c in range(x.shape[1])
-        ],
-        axis=1,
-    )
+    for c in range(x.shape[1]):
+        out[:, c] = paper8.uniform_crossings(x[:, c], low=th[c, 0], step=float(step[c]), n_levels=n)
 
 
 @feature_set("paper8", names=PAPER8_NAMES)
 def _paper8(x: np.ndarray, state: FitState) -> np.ndarray:
     """The eight features of Giguère & Dudek (ICRA 2009)."""
+    out = np.empty((*x.shape[:-1], len(PAPER8_NAMES)))
     mu, m2, m3, m4, m5 = paper8.central_moments(x)
-    skew, kurt, mom5 = paper8.standardise(mu, m2, m3, m4, m5)
-    return np.stack(
-        [
-            mu,
-            m2,
-            skew,
-            kurt,
-            mom5,
-            _crossings(x, state),
-            paper8.total_variation(x),
-            paper8.upper_spectrum(x),
-        ],
-        axis=-1,
-    )
+    out[..., 0], out[..., 1] = mu, m2
+    out[..., 2], out[..., 3], out[..., 4] = paper8.standardise(mu, m2, m3, m4, m5)
+    _crossings(x, state, out[..., 5])
+    out[..., 6] = paper8.total_variation(x)
+    out[..., 7] = paper8.upper_spectrum(x)
+    return out
 
 
 N_BANDS = 8
