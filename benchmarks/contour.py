@@ -37,25 +37,22 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import datetime as dt
 import io
-import json
 import logging
-import os
-import platform
 import pstats
-import shlex
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-import scipy
-import sklearn
 
-import feeler
 from feeler.control import ContourFollower, OnlineClassifier, run_contour
 from feeler.reproduce.contour import ContourExperimentConfig, build_setup
+
+# Run as a file, not as a package: put this folder on sys.path so that the shared helpers in
+# benchmarks/_common.py import from any working directory.
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _common
 
 logger = logging.getLogger("benchmarks.contour")
 
@@ -139,34 +136,6 @@ def profile_feeler(setup, loops: int, seed: int) -> str:
 # machine and report
 
 
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
-def _load_average() -> float | None:
-    return round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None
-
-
-def machine_info() -> dict:
-    return {
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "cpu": _cpu_model(),
-        "cores_logical": os.cpu_count(),
-        "cores_usable": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
-        "versions": {"feeler": feeler.__version__, "numpy": np.__version__,
-                     "scipy": scipy.__version__, "scikit-learn": sklearn.__version__},
-        "load_average_1min": _load_average(),
-    }
-
-
 def _ratio(v: dict, kind: str) -> float:
     return v[kind]["wall_seconds_best"] / v["feeler"]["wall_seconds_best"]
 
@@ -237,24 +206,8 @@ def render_markdown(report: dict) -> str:
         "## Machine",
         "",
     ]
-    m = report["machine"]
-    lines += [
-        f"- platform: {m['platform']}, Python {m['python']}",
-        f"- CPU: {m['cpu']}; {m['cores_logical']} logical cores, {m['cores_usable']} usable",
-        f"- 1-minute load average: {m['load_average_1min_start']} before the run, "
-        f"{m['load_average_1min']} after it",
-        "- versions: " + ", ".join(f"{k} {val}" for k, val in m["versions"].items()),
-    ]
+    lines += _common.machine_lines(report["machine"])
     return "\n".join(lines) + "\n"
-
-
-def _command(argv: list[str]) -> str:
-    script = Path(__file__).resolve()
-    try:
-        shown = script.relative_to(script.parents[1])
-    except ValueError:
-        shown = script
-    return shlex.join(["python", str(shown), *argv])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -280,11 +233,9 @@ def main(argv: list[str] | None = None) -> int:
     if loops < 1 or repeats < 1:
         parser.error("--loops and --repeats must be >= 1")
     logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
-    out = args.out
-    if out is None and not args.quick:
-        out = Path(__file__).resolve().parent / "results"
+    out = _common.results_dir(args.out, args.quick)
 
-    load_start = _load_average()
+    load_start = _common.load_average()
     t0 = time.perf_counter()
     cfg = ContourExperimentConfig(seed=args.seed)
     setup = build_setup(cfg)
@@ -292,8 +243,8 @@ def main(argv: list[str] | None = None) -> int:
     logger.info("setup %.0f s: %s", setup_s, setup.info["sensor"])
     variants = measure(setup, loops, repeats, args.seed)
     report = {
-        "command": _command(args_list),
-        "date_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M:%S"),
+        "command": _common.command(__file__, args_list),
+        "date_utc": _common.utc_now(),
         "settings": {
             "loops": loops, "repeats": repeats, "seed": args.seed, "quick": args.quick,
             "setup_s": setup_s, "track_length_m": float(setup.track.length_m),
@@ -302,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             "statistic": "best (minimum) wall time of the repeats",
             "target_realtime": TARGET_REALTIME, "wall_time_s": None,
         },
-        "machine": machine_info(),
+        "machine": _common.machine_info(),
         "variants": variants,
     }
     report["machine"]["load_average_1min_start"] = load_start
@@ -312,11 +263,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.profile:
         print(profile_feeler(setup, loops, args.seed), file=sys.stderr)
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "contour.md").write_text(text, encoding="utf-8")
-        (out / "contour.json").write_text(json.dumps(report, indent=2, default=float) + "\n",
-                                          encoding="utf-8")
-        logger.info("wrote %s and %s", out / "contour.md", out / "contour.json")
+        _common.write_results(out, "contour", text, report, json_default=float)
     return 0 if variants["feeler"]["realtime_factor"] >= TARGET_REALTIME else 1
 
 

@@ -71,12 +71,7 @@ versions, ``threadpoolctl`` thread pools), and whether the target holds: feeler 
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import json
 import logging
-import os
-import platform
-import shlex
 import statistics
 import sys
 import time
@@ -86,12 +81,15 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy
 import scipy.signal
 import scipy.stats
 
-import feeler
 from feeler.features import PAPER8_NAMES, FeatureExtractor
+
+# Run as a file, not as a package: put this folder on sys.path so that the shared helpers in
+# benchmarks/_common.py import from any working directory.
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _common
 
 logger = logging.getLogger("benchmarks.features")
 
@@ -415,59 +413,18 @@ def run_case(case: Case, rng: np.random.Generator, repeats: int) -> dict:
 # machine and report
 
 
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
-def _load_average() -> float | None:
-    """The 1-minute load average, rounded, where the OS reports one."""
-    return round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None
-
-
-def machine_info() -> dict:
-    """Platform, CPU, cores, library versions and the BLAS/OpenMP thread pools."""
+def extra_versions() -> dict[str, str]:
+    """pandas's and (if installed) tsfresh's versions, for :func:`_common.machine_info`."""
     import pandas as pd
-    import sklearn
 
-    info = {
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "cpu": _cpu_model(),
-        "cores_logical": os.cpu_count(),
-        "cores_usable": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
-        "versions": {
-            "feeler": feeler.__version__ if hasattr(feeler, "__version__") else "unknown",
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-            "scikit-learn": sklearn.__version__,
-            "pandas": pd.__version__,
-        },
-        "threadpools": None,
-        "load_average_1min": _load_average(),
-    }
+    versions = {"pandas": pd.__version__}
     try:
         import tsfresh
 
-        info["versions"]["tsfresh"] = tsfresh.__version__
+        versions["tsfresh"] = tsfresh.__version__
     except ImportError:
         pass
-    try:
-        from threadpoolctl import threadpool_info
-
-        info["threadpools"] = [
-            {k: p.get(k) for k in ("user_api", "internal_api", "num_threads", "version")}
-            for p in threadpool_info()
-        ]
-    except ImportError:
-        pass
-    return info
+    return versions
 
 
 def render_markdown(report: dict) -> str:
@@ -587,37 +544,15 @@ def render_markdown(report: dict) -> str:
         "## Machine",
         "",
     ]
-    m = report["machine"]
-    lines += [
-        f"- platform: {m['platform']}, Python {m['python']}",
-        f"- CPU: {m['cpu']}; {m['cores_logical']} logical cores, {m['cores_usable']} usable",
-        f"- 1-minute load average: {m['load_average_1min_start']} before the run, "
-        f"{m['load_average_1min']} after it (the run itself adds about 1; a busy machine "
-        "inflates every figure)",
-        "- versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()),
-    ]
-    if m["threadpools"] is None:
-        lines.append("- thread pools: threadpoolctl not installed")
-    else:
-        pools = "; ".join(
-            f"{p['internal_api']} {p['version']} ({p['user_api']}, {p['num_threads']} threads)"
-            for p in m["threadpools"]
-        )
-        lines.append(f"- thread pools (threadpoolctl): {pools or 'none loaded'}")
+    lines += _common.machine_lines(
+        report["machine"],
+        load_note=" (the run itself adds about 1; a busy machine inflates every figure)",
+    )
     return "\n".join(lines) + "\n"
 
 
 # --------------------------------------------------------------------------------------------
 # CLI
-
-
-def _command(argv: list[str]) -> str:
-    script = Path(__file__).resolve()
-    try:
-        shown = script.relative_to(script.parents[1])
-    except ValueError:
-        shown = script
-    return shlex.join(["python", str(shown), *argv])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -656,18 +591,16 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     repeats = args.repeats or (2 if args.quick else 7)
-    out = args.out
-    if out is None and not args.quick:
-        out = Path(__file__).resolve().parent / "results"
+    out = _common.results_dir(args.out, args.quick)
 
     cases = _cases(args.quick)
     rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(args.seed).spawn(len(cases))]
-    load_start = _load_average()
+    load_start = _common.load_average()
     t0 = time.perf_counter()
     results = [run_case(c, rng, repeats) for c, rng in zip(cases, rngs, strict=True)]
     report = {
-        "command": _command(args_list),
-        "date_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M:%S"),
+        "command": _common.command(__file__, args_list),
+        "date_utc": _common.utc_now(),
         "settings": {
             "repeats": repeats,
             "statistic": "best (minimum) of the repeats, per window",
@@ -676,7 +609,7 @@ def main(argv: list[str] | None = None) -> int:
             "target_tsfresh_ratio": TARGET_TSFRESH_RATIO,
             "wall_time_s": None,
         },
-        "machine": machine_info(),
+        "machine": _common.machine_info(extra_versions(), threadpools=True),
         "cases": results,
     }
     report["machine"]["load_average_1min_start"] = load_start
@@ -684,10 +617,7 @@ def main(argv: list[str] | None = None) -> int:
     text = render_markdown(report)
     print(text)
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "features.md").write_text(text, encoding="utf-8")
-        (out / "features.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
-        logger.info("wrote %s and %s", out / "features.md", out / "features.json")
+        _common.write_results(out, "features", text, report)
     if not all(c["target_met"] for c in results):
         logger.warning(
             "target missed: feeler batched is not %.0fx faster than tsfresh for every length",

@@ -31,12 +31,7 @@ Exit status 0 when the 50 µs target holds, 1 when it does not (results are writ
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import json
 import logging
-import os
-import platform
-import shlex
 import statistics
 import sys
 import time
@@ -44,18 +39,20 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-import scipy
-import sklearn
 from sklearn.naive_bayes import GaussianNB
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 from threadpoolctl import threadpool_limits
 
-import feeler
 from feeler.features import FeatureExtractor
 from feeler.models import StationaryNaiveBayes, make_model
 from feeler.signals import make_windows
 from feeler.synth import synth_whisker_texture_dataset
+
+# Run as a file, not as a package: put this folder on sys.path so that the shared helpers in
+# benchmarks/_common.py import from any working directory.
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _common
 
 logger = logging.getLogger("benchmarks.naive_bayes")
 
@@ -97,33 +94,6 @@ def time_interleaved(fns: dict[str, Callable[[], object]], repeats: int) -> dict
             fn()
             times[name].append(time.perf_counter() - t0)
     return times
-
-
-def machine_info() -> dict:
-    """Platform, CPU, cores and library versions."""
-    cpu = platform.processor() or "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "cpu": cpu,
-        "cores_logical": os.cpu_count(),
-        "cores_usable": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
-        "versions": {
-            "feeler": feeler.__version__,
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-            "scikit-learn": sklearn.__version__,
-        },
-        "load_average_1min": round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None,
-        "blas_threads": "limited to 1 (threadpoolctl) while timing",
-    }
 
 
 METHODS = (
@@ -215,20 +185,9 @@ def render_markdown(report: dict) -> str:
         "## Machine",
         "",
     ]
-    m = report["machine"]
-    lines += [
-        f"- platform: {m['platform']}, Python {m['python']}",
-        f"- CPU: {m['cpu']}; {m['cores_logical']} logical cores, {m['cores_usable']} usable",
-        f"- 1-minute load average: {m['load_average_1min_start']} before the run, "
-        f"{m['load_average_1min']} after it",
-        "- versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()),
-        f"- BLAS: {m['blas_threads']}",
-    ]
+    lines += _common.machine_lines(report["machine"])
+    lines.append(f"- BLAS: {report['machine']['blas_threads']}")
     return "\n".join(lines) + "\n"
-
-
-def _command(argv: list[str]) -> str:
-    return shlex.join(["python", "benchmarks/naive_bayes.py", *argv])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -251,20 +210,21 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
     repeats = args.repeats or (2 if args.quick else 7)
     calls, batch = (100, 300) if args.quick else (1000, 3000)
-    out = args.out
-    if out is None and not args.quick:
-        out = Path(__file__).resolve().parent / "results"
-    load_start = round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None
+    out = _common.results_dir(args.out, args.quick)
+    load_start = _common.load_average()
     t0 = time.perf_counter()
     results = run(calls, batch, repeats, args.seed, seconds_per_class=20.0 if args.quick else 60.0)
     report = {
-        "command": _command(args_list),
-        "date_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M:%S"),
+        "command": _common.command(__file__, args_list),
+        "date_utc": _common.utc_now(),
         "settings": {"repeats": repeats, "calls": calls, "batch": batch, "seed": args.seed,
                      "statistic": "best (minimum) of the repeats, per window",
                      "budget_us": BUDGET_US, "target_us": TARGET_US,
                      "wall_time_s": None},
-        "machine": machine_info(),
+        "machine": {
+            **_common.machine_info(),
+            "blas_threads": "limited to 1 (threadpoolctl) while timing",
+        },
         "results": results,
     }
     report["machine"]["load_average_1min_start"] = load_start
@@ -272,11 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     text = render_markdown(report)
     print(text)
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "naive_bayes.md").write_text(text, encoding="utf-8")
-        (out / "naive_bayes.json").write_text(json.dumps(report, indent=2) + "\n",
-                                              encoding="utf-8")
-        logger.info("wrote %s and %s", out / "naive_bayes.md", out / "naive_bayes.json")
+        _common.write_results(out, "naive_bayes", text, report)
     if not results["target_met"]:
         logger.warning("target missed: one naive Bayes window takes >= %.0f µs", TARGET_US)
         return 1

@@ -1,0 +1,162 @@
+"""Helpers shared by the benchmark scripts in this folder.
+
+The scripts are run as files (``python benchmarks/<name>.py``), not as a package; each puts
+this folder on ``sys.path`` before ``import _common``, so the import works from any working
+directory.
+
+- :func:`machine_info` -- platform, CPU, cores, load average, library versions and, on request,
+  the ``threadpoolctl`` thread pools, as a JSON-ready dict;
+- :func:`machine_lines` -- that dict as the markdown bullet lines under ``## Machine``;
+- :func:`command` -- how the script was run, for the ``Command:`` line of a report;
+- :func:`results_dir` -- where the results go: ``--out``, else ``benchmarks/results`` unless
+  ``--quick``;
+- :func:`utc_now` -- the report's ``date_utc`` stamp;
+- :func:`write_results` -- ``<stem>.md`` and ``<stem>.json`` in one directory.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import logging
+import os
+import platform
+import shlex
+from collections.abc import Callable
+from pathlib import Path
+
+logger = logging.getLogger("benchmarks")
+
+RESULTS_DIR = Path(__file__).resolve().parent / "results"
+
+
+def cpu_model() -> str:
+    """The CPU's model name from ``/proc/cpuinfo``, else :func:`platform.processor`."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def load_average() -> float | None:
+    """The 1-minute load average, rounded, where the OS reports one."""
+    return round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None
+
+
+def _threadpools() -> list[dict] | None:
+    """The BLAS/OpenMP thread pools loaded so far, or ``None`` without ``threadpoolctl``."""
+    try:
+        from threadpoolctl import threadpool_info
+    except ImportError:
+        return None
+    return [
+        {k: p.get(k) for k in ("user_api", "internal_api", "num_threads", "version")}
+        for p in threadpool_info()
+    ]
+
+
+def machine_info(
+    extra_versions: dict[str, str] | None = None, *, threadpools: bool = False
+) -> dict:
+    """Platform, CPU, cores, library versions and the 1-minute load average.
+
+    ``extra_versions`` are listed after feeler, numpy, scipy and scikit-learn. With
+    ``threadpools``, the ``threadpoolctl`` thread pools are included (``None`` when
+    threadpoolctl is not installed).
+    """
+    import numpy as np
+    import scipy
+    import sklearn
+
+    import feeler
+
+    info: dict = {
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "cpu": cpu_model(),
+        "cores_logical": os.cpu_count(),
+        "cores_usable": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "versions": {
+            "feeler": getattr(feeler, "__version__", "unknown"),
+            "numpy": np.__version__,
+            "scipy": scipy.__version__,
+            "scikit-learn": sklearn.__version__,
+            **(extra_versions or {}),
+        },
+    }
+    if threadpools:
+        info["threadpools"] = _threadpools()
+    info["load_average_1min"] = load_average()
+    return info
+
+
+def machine_lines(machine: dict, load_note: str = "") -> list[str]:
+    """The markdown lines under ``## Machine`` for a :func:`machine_info` dict.
+
+    ``machine`` must also hold ``load_average_1min_start`` (the load before the run);
+    ``load_note`` is appended to the load-average line. A thread-pool line is added when the
+    dict has ``threadpools``.
+    """
+    m = machine
+    lines = [
+        f"- platform: {m['platform']}, Python {m['python']}",
+        f"- CPU: {m['cpu']}; {m['cores_logical']} logical cores, {m['cores_usable']} usable",
+        f"- 1-minute load average: {m['load_average_1min_start']} before the run, "
+        f"{m['load_average_1min']} after it{load_note}",
+        "- versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()),
+    ]
+    if "threadpools" in m:
+        if m["threadpools"] is None:
+            lines.append("- thread pools: threadpoolctl not installed")
+        else:
+            pools = "; ".join(
+                f"{p['internal_api']} {p['version']} ({p['user_api']}, {p['num_threads']} threads)"
+                for p in m["threadpools"]
+            )
+            lines.append(f"- thread pools (threadpoolctl): {pools or 'none loaded'}")
+    return lines
+
+
+def command(script_path: str | os.PathLike, argv: list[str]) -> str:
+    """How the script was run: ``python benchmarks/<name>.py ARGS``, shell-quoted."""
+    script = Path(script_path).resolve()
+    try:
+        shown = script.relative_to(script.parents[1])
+    except (ValueError, IndexError):
+        shown = script
+    return shlex.join(["python", str(shown), *argv])
+
+
+def results_dir(out: Path | None, quick: bool) -> Path | None:
+    """``out`` if given, else ``benchmarks/results`` -- or ``None`` (write nothing) if quick."""
+    if out is None and not quick:
+        return RESULTS_DIR
+    return out
+
+
+def utc_now() -> str:
+    """The current UTC time as ``YYYY-MM-DD HH:MM:SS``."""
+    return dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M:%S")
+
+
+def write_results(
+    out_dir: Path,
+    stem: str,
+    text: str,
+    report: dict,
+    json_default: Callable[[object], object] | None = None,
+) -> tuple[Path, Path]:
+    """Write ``text`` to ``<out_dir>/<stem>.md`` and ``report`` to ``<stem>.json``.
+
+    ``json_default`` is passed to :func:`json.dumps` as ``default``. Returns both paths.
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    md, js = out_dir / f"{stem}.md", out_dir / f"{stem}.json"
+    md.write_text(text, encoding="utf-8")
+    js.write_text(json.dumps(report, indent=2, default=json_default) + "\n", encoding="utf-8")
+    logger.info("wrote %s and %s", md, js)
+    return md, js
