@@ -221,3 +221,16 @@ def test_dataset_synth_writes_a_readable_folder(tmp_path):
     assert len(ds.classes) == 10 and "tiled_linoleum" in ds.classes
     assert ds.rate_hz == 4000.0
     assert ds.summary()["classes"]["grass"] == {"runs": 2, "seconds": pytest.approx(4.0)}
+
+
+def test_reproduce_giguere2009_on_real_recordings(tmp_path, capsys):
+    out = tmp_path / "rb"
+    argv = ["reproduce", "giguere2009", "--data", str(MINI), "--quick", "--windows-s", "1.7",
+            "--splits", "2", "--out", str(out), "--no-progress", "--jobs", "1"]
+    assert main(argv) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert set(res["table1"]) == {"1.7s/paper", "1.7s/runs"}
+    assert res["table1"]["1.7s/runs"]["classes"] == ["ASPHALT", "FLOORING", "ICE", "SANDY_LOAM", "SNOW"]
+    assert "contour" not in res  # no grass/paving classes: no contour experiment
+    assert f"recordings from `{MINI}`" in (out / "report.md").read_text()
+    assert "paper8 1.7s/runs" in capsys.readouterr().out
