@@ -4,12 +4,20 @@ from feeler.models.classifiers import MODELS, make_model, paper_mlp, register_mo
 from feeler.models.naive_bayes import StationaryNaiveBayes, histogram_log_table, naive_bayes
 from feeler.models.persistence import TrainedModel, load_model, save_model
 from feeler.models.radial import RadialDistanceRegressor, peak_deflection, tip_or_shaft
+from feeler.models.windowless import (
+    WindowlessClustering,
+    best_permutation_accuracy,
+    switching_sequence,
+    windowless_objective,
+)
 
 __all__ = [
     "MODELS",
     "RadialDistanceRegressor",
     "StationaryNaiveBayes",
     "TrainedModel",
+    "WindowlessClustering",
+    "best_permutation_accuracy",
     "histogram_log_table",
     "load_model",
     "make_model",
@@ -18,5 +26,7 @@ __all__ = [
     "peak_deflection",
     "register_model",
     "save_model",
+    "switching_sequence",
     "tip_or_shaft",
+    "windowless_objective",
 ]

@@ -1,0 +1,441 @@
+"""Windowless clustering of a time-ordered sequence (Giguère & Dudek, RSS 2008; AuRo 26, 2009).
+
+A mixture of ``k`` Gaussians is fitted not by maximum likelihood but by minimising the
+*windowless* objective over the posteriors ``P[t, i] = p(c_i | x_t, θ)`` of the sequence:
+
+``J(θ) = Σ_i [ Σ_t (P[t+1, i] − P[t, i])² ] / var_t(P[t, i])²``
+
+Posteriors that change little from one sample to the next yet vary across the data: the
+classes it finds are the ones the sequence *stays in*, which tells overlapping states apart
+where EM on the pooled samples cannot (the terrain changes often, the features are noisy).
+
+The optimiser is L-BFGS-B (:func:`scipy.optimize.minimize`) with an analytic gradient, from
+``n_restarts`` EM fits (sklearn :class:`~sklearn.mixture.GaussianMixture`, k-means++ or
+random-from-data initialisation, different seeds); the lowest penalised ``J`` wins.
+"""
+
+from __future__ import annotations
+
+import logging
+import numbers
+
+import numpy as np
+from scipy.linalg import solve_triangular
+from scipy.optimize import linear_sum_assignment, minimize
+from sklearn.base import BaseEstimator, ClusterMixin
+from sklearn.mixture import GaussianMixture
+from sklearn.utils import check_random_state
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from feeler.errors import DataError, ParameterError
+
+__all__ = [
+    "WindowlessClustering",
+    "best_permutation_accuracy",
+    "switching_sequence",
+    "windowless_objective",
+]
+
+logger = logging.getLogger(__name__)
+
+#: Added to every variance in the denominator so a constant posterior gives a finite J.
+VAR_EPS = 1e-12
+#: Weight of the mean-posterior-mass penalty, per sample (dominates J, which is O(n)).
+MASS_PENALTY = 100.0
+
+
+def _pair_mask(n: int, groups) -> np.ndarray:
+    """``mask[t]`` is True when ``(t, t+1)`` is a within-run pair, shape (n - 1,)."""
+    if groups is None:
+        return np.ones(max(n - 1, 0), dtype=bool)
+    g = np.asarray(groups).ravel()
+    if g.shape[0] != n:
+        raise DataError(f"groups must hold one run id per sample ({n}), got {g.shape[0]}")
+    return g[1:] == g[:-1]
+
+
+def _objective_and_grad(P: np.ndarray, mask: np.ndarray) -> tuple[float, np.ndarray]:
+    """Windowless ``J`` of posteriors ``P`` (n, k) and ``dJ/dP`` (n, k)."""
+    n = P.shape[0]
+    D = (P[1:] - P[:-1]) * mask[:, None]
+    num = (D**2).sum(axis=0)
+    dev = P - P.mean(axis=0)
+    var = (dev**2).mean(axis=0) + VAR_EPS
+    J = float((num / var**2).sum())
+    dnum = np.zeros_like(P)
+    dnum[1:] += 2 * D
+    dnum[:-1] -= 2 * D
+    grad = dnum / var**2 - (2 * num / var**3) * (2 * dev / n)
+    return J, grad
+
+
+def windowless_objective(P, groups=None) -> float:
+    """The windowless objective of a sequence of posteriors.
+
+    ``J = Σ_i [ Σ_t (P[t+1, i] − P[t, i])² ] / var_t(P[t, i])²`` with the population variance
+    (``ddof=0``) over all samples; pairs ``(t, t+1)`` that cross a run boundary
+    (``groups[t] != groups[t+1]``) are left out of the numerator.
+
+    Parameters
+    ----------
+    P : array-like, shape (n_samples, n_components)
+        Posteriors ``p(c_i | x_t)`` in time order.
+    groups : array-like, shape (n_samples,), optional
+        Run id of every sample.
+
+    Returns
+    -------
+    float
+        ``J`` (dimensionless); ``1e-12`` is added to each variance so a constant column is finite.
+
+    Examples
+    --------
+    >>> round(windowless_objective([[1, 0], [1, 0], [0, 1], [0, 1]]), 6)
+    32.0
+    """
+    P = np.asarray(P, dtype=float)
+    if P.ndim != 2 or P.shape[0] < 2:
+        raise DataError(f"P must have shape (n_samples >= 2, n_components), got {P.shape}")
+    return _objective_and_grad(P, _pair_mask(P.shape[0], groups))[0]
+
+
+# -- the mixture, parametrised without constraints ------------------------------------------
+
+
+class _Layout:
+    """Packing of θ: means (k, d), upper-triangular precision Cholesky (log diagonal), logits."""
+
+    def __init__(self, k: int, d: int, min_weight: float) -> None:
+        self.k, self.d, self.min_weight = k, d, min_weight
+        self.iu = np.triu_indices(d)
+        self.diag = self.iu[0] == self.iu[1]
+        self.n_tri = len(self.iu[0])
+        self.size = k * d + k * self.n_tri + k
+
+    def unpack(self, theta: np.ndarray):
+        k, d = self.k, self.d
+        mu = theta[: k * d].reshape(k, d)
+        tri = theta[k * d : k * d + k * self.n_tri].reshape(k, self.n_tri).copy()
+        tri[:, self.diag] = np.exp(tri[:, self.diag])
+        U = np.zeros((k, d, d))
+        U[:, self.iu[0], self.iu[1]] = tri
+        a = theta[-k:]
+        s = np.exp(a - a.max())
+        s /= s.sum()
+        w = self.min_weight + (1 - k * self.min_weight) * s
+        return mu, U, w, s
+
+    def pack(self, mu, U, w) -> np.ndarray:
+        tri = U[:, self.iu[0], self.iu[1]].copy()
+        tri[:, self.diag] = np.log(tri[:, self.diag])
+        s = (np.asarray(w) - self.min_weight) / (1 - self.k * self.min_weight)
+        a = np.log(np.clip(s, 1e-6, None))
+        return np.concatenate([mu.ravel(), tri.ravel(), a - a.mean()])
+
+
+def _log_resp(X, mu, U, w):
+    """Log joint ``log w_c + log N(x | μ_c, (U Uᵀ)⁻¹)`` (n, k) and ``y = (x − μ) U`` (n, k, d)."""
+    diff = X[:, None, :] - mu[None]
+    y = np.einsum("nka,kaj->nkj", diff, U)
+    logdet = np.log(np.einsum("kjj->kj", U)).sum(axis=1)
+    d = X.shape[1]
+    L = np.log(w) - 0.5 * d * np.log(2 * np.pi) + logdet - 0.5 * (y**2).sum(axis=2)
+    return L, diff, y
+
+
+def _posteriors(L):
+    m = L.max(axis=1, keepdims=True)
+    E = np.exp(L - m)
+    return E / E.sum(axis=1, keepdims=True)
+
+
+def _penalised(theta, X, mask, layout: _Layout):
+    """Penalised windowless objective and its gradient w.r.t. θ."""
+    mu, U, w, s = layout.unpack(theta)
+    n, k = X.shape[0], layout.k
+    L, diff, y = _log_resp(X, mu, U, w)
+    P = _posteriors(L)
+    J, G = _objective_and_grad(P, mask)
+    # Mean posterior mass below min_weight is penalised (quadratic hinge, relative units).
+    mass = P.mean(axis=0)
+    short = np.clip(layout.min_weight - mass, 0, None) / max(layout.min_weight, 1e-3)
+    J += MASS_PENALTY * n * float((short**2).sum())
+    G = G - (2 * MASS_PENALTY * n * short / max(layout.min_weight, 1e-3) / n)[None, :]
+    # Through the softmax of the posteriors: dJ/dL = P ⊙ (G − Σ_c G P).
+    GL = P * (G - (G * P).sum(axis=1, keepdims=True))
+    g_mu = np.einsum("nk,nkj,kaj->ka", GL, y, U)
+    g_U = -np.einsum("nk,nka,nkj->kaj", GL, diff, y)
+    g_tri = g_U[:, layout.iu[0], layout.iu[1]]
+    diagU = U[:, layout.iu[0], layout.iu[1]][:, layout.diag]
+    gsum = GL.sum(axis=0)
+    g_tri[:, layout.diag] = g_tri[:, layout.diag] * diagU + gsum[:, None]
+    gw = gsum / w * (1 - k * layout.min_weight)
+    g_a = s * (gw - (gw * s).sum())
+    return J, np.concatenate([g_mu.ravel(), g_tri.ravel(), g_a])
+
+
+def _check_int(name, value, low):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise ParameterError(f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _check_real(name, value, low, high=np.inf, *, low_open=False):
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and np.isfinite(value)
+    ok = ok and (value > low if low_open else value >= low) and value < high
+    if not ok:
+        raise ParameterError(
+            f"{name} must be a number in {'(' if low_open else '['}{low}, {high}), got {value!r}"
+        )
+    return float(value)
+
+
+class WindowlessClustering(ClusterMixin, BaseEstimator):
+    """Gaussian mixture fitted by the windowless objective over a time-ordered sequence.
+
+    Parameters
+    ----------
+    n_components : int, default=2
+        Number of Gaussians ``k`` (classes). ``k = 1`` is accepted for completeness: the
+        posterior is constant, ``J = 0``, and the one Gaussian is the sample mean and covariance.
+    n_restarts : int, default=5
+        EM initialisations the optimiser starts from; the lowest penalised ``J`` is kept.
+    max_iter : int, default=200
+        L-BFGS-B iterations per restart.
+    reg_covar : float, default=1e-6
+        Floor of the variances, in standardised units: the log-diagonal of every precision
+        Cholesky factor is bounded by ``log(1 / sqrt(reg_covar))``.
+    min_weight : float, default=0.05
+        Degeneracy guard, in ``[0, 1/k)``. Mixing weights are ``min_weight + (1 − k min_weight)
+        softmax(a)`` (so ``weights_ >= min_weight`` by construction), and a mean posterior mass
+        below ``min_weight`` costs ``100 n Σ_i ((min_weight − mass_i)/min_weight)²`` — far more
+        than ``J`` of any spread-out solution. A tiny constant in each variance keeps ``J``
+        finite when a posterior column is constant.
+    random_state : int, RandomState or None
+        Seeds of the EM initialisations; same value ⇒ same fit.
+
+    Attributes
+    ----------
+    means_ : ndarray, shape (k, n_features)
+    covariances_ : ndarray, shape (k, n_features, n_features)
+        Full covariances, in the units of ``X``.
+    weights_ : ndarray, shape (k,)
+    labels_ : ndarray, shape (n_samples,)
+    objective_ : float
+        Windowless ``J`` of the training posteriors (without the penalty).
+    n_iter_ : int
+        L-BFGS-B iterations of the kept restart.
+    n_features_in_ : int
+
+    Notes
+    -----
+    ``X`` is standardised (per feature) before fitting; θ is the means, the upper-triangular
+    Cholesky factors ``U`` of the precisions (``Σ⁻¹ = U Uᵀ``, sklearn's convention, diagonal as
+    logs) and softmax logits of the weights. The gradient is analytic (chain rule through the
+    posterior softmax), so a fit of a few thousand samples of 2–4 features takes well under a
+    second per restart. ``groups`` (run ids) drop every pair ``(t, t+1)`` that crosses a run.
+
+    ``J`` depends on θ only through the posteriors, so the weights are weakly identified and
+    often sit at the ``min_weight`` floor while the means and covariances carry the split. The
+    classifier is still pointwise: where EM already finds the right split (isotropic overlap)
+    the two tie near the Bayes accuracy; the windowless fit wins where the pooled data mislead
+    EM (e.g. a noisier nuisance feature) and the states persist in time.
+
+    References
+    ----------
+    P. Giguère and G. Dudek, "Clustering sensor data for terrain identification using a
+    windowless algorithm", RSS 2008; Autonomous Robots 26, 2009.
+
+    Examples
+    --------
+    >>> X, z = switching_sequence(n_samples=400, mean_stay=20, separation=2.0, noise=1.0,
+    ...                           rng=np.random.default_rng(0))
+    >>> wc = WindowlessClustering(random_state=0).fit(X)
+    >>> wc.predict_proba(X).shape, bool(wc.weights_.min() >= 0.05)
+    ((400, 2), True)
+    """
+
+    def __init__(
+        self,
+        n_components: int = 2,
+        *,
+        n_restarts: int = 5,
+        max_iter: int = 200,
+        reg_covar: float = 1e-6,
+        min_weight: float = 0.05,
+        random_state=None,
+    ) -> None:
+        self.n_components = n_components
+        self.n_restarts = n_restarts
+        self.max_iter = max_iter
+        self.reg_covar = reg_covar
+        self.min_weight = min_weight
+        self.random_state = random_state
+
+    def _check_params(self):
+        k = _check_int("n_components", self.n_components, 1)
+        _check_int("n_restarts", self.n_restarts, 1)
+        _check_int("max_iter", self.max_iter, 1)
+        _check_real("reg_covar", self.reg_covar, 0.0, low_open=True)
+        _check_real("min_weight", self.min_weight, 0.0, 1.0 / k)
+        return k
+
+    def fit(self, X, y=None, groups=None):
+        """Fit the mixture to a time-ordered sequence.
+
+        Parameters
+        ----------
+        X : array-like, shape (n_samples, n_features)
+            Feature vectors in time order (row ``t + 1`` follows row ``t``).
+        y : ignored
+        groups : array-like, shape (n_samples,), optional
+            Run id of every sample; pairs ``(t, t+1)`` from different runs are not compared.
+
+        Returns
+        -------
+        self
+        """
+        k = self._check_params()
+        X = validate_data(self, X, dtype=[np.float64, np.float32], ensure_min_samples=2)
+        X = X.astype(np.float64)
+        n, d = X.shape
+        if n < k:
+            raise DataError(f"n_samples={n} must be >= n_components={k}")
+        mask = _pair_mask(n, groups)
+        if not mask.any():
+            raise DataError("no two consecutive samples share a group; J needs within-run pairs")
+        self._center = X.mean(axis=0)
+        scale = X.std(axis=0)
+        self._scale = np.where(scale > 0, scale, 1.0)
+        Z = (X - self._center) / self._scale
+
+        if k == 1:
+            return self._fit_single(Z, mask)
+        layout = _Layout(k, d, float(self.min_weight))
+        hi = 0.5 * np.log(1.0 / self.reg_covar)
+        bounds = []
+        for _ in range(k * d):
+            bounds.append((None, None))
+        for _ in range(k):
+            bounds += [(-10.0, hi) if dg else (None, None) for dg in layout.diag]
+        bounds += [(-20.0, 20.0)] * k
+
+        rs = check_random_state(self.random_state)
+        seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
+        best = None
+        for r, seed in enumerate(seeds):
+            gm = GaussianMixture(
+                k, covariance_type="full", reg_covar=max(self.reg_covar, 1e-6),
+                init_params="k-means++" if r % 2 == 0 else "random_from_data",
+                max_iter=50, random_state=int(seed),
+            ).fit(Z)
+            U0 = gm.precisions_cholesky_.copy()
+            di = np.arange(d)
+            U0[:, di, di] = np.clip(U0[:, di, di], np.exp(-10.0), np.exp(hi))
+            w0 = np.maximum(gm.weights_, self.min_weight + 1e-3)
+            theta0 = layout.pack(gm.means_, U0, w0 / w0.sum())
+            res = minimize(
+                _penalised, theta0, args=(Z, mask, layout), jac=True, method="L-BFGS-B",
+                bounds=bounds, options={"maxiter": int(self.max_iter)},
+            )
+            f = float(res.fun) if np.isfinite(res.fun) else np.inf
+            logger.debug("restart %d: J=%.4g after %d iterations", r, f, res.nit)
+            if best is None or f < best[0]:
+                best = (f, res.x, int(res.nit))
+        _, theta, n_iter = best
+        self._mu, self._U, self.weights_, _ = layout.unpack(theta)
+        return self._finish(Z, mask, n_iter)
+
+    def _fit_single(self, Z, mask):
+        d = Z.shape[1]
+        cov = np.atleast_2d(np.cov(Z, rowvar=False, bias=True)) + self.reg_covar * np.eye(d)
+        C = np.linalg.cholesky(cov)  # cov = C Cᵀ, so U = C⁻ᵀ (upper) gives U Uᵀ = cov⁻¹
+        U = solve_triangular(C, np.eye(d), lower=True).T
+        self._mu, self._U, self.weights_ = np.zeros((1, d)), U[None], np.ones(1)
+        return self._finish(Z, mask, 0)
+
+    def _finish(self, Z, mask, n_iter):
+        mu, U = self._mu, self._U
+        self.n_iter_ = int(n_iter)
+        self.means_ = mu * self._scale + self._center
+        cov = np.linalg.inv(np.einsum("kaj,kbj->kab", U, U))
+        self.covariances_ = cov * np.outer(self._scale, self._scale)[None]
+        P = self._proba(Z)
+        self.objective_ = float(_objective_and_grad(P, mask)[0])
+        self.labels_ = np.argmax(P, axis=1)
+        return self
+
+    def _proba(self, Z):
+        return _posteriors(_log_resp(Z, self._mu, self._U, self.weights_)[0])
+
+    def predict_proba(self, X) -> np.ndarray:
+        """Posteriors ``p(c_i | x_t, θ)``, shape (n_samples, n_components)."""
+        check_is_fitted(self, "means_")
+        X = validate_data(self, X, reset=False, dtype=[np.float64, np.float32])
+        return self._proba((X.astype(np.float64) - self._center) / self._scale)
+
+    def predict(self, X) -> np.ndarray:
+        """The most probable component of every sample, shape (n_samples,)."""
+        return np.argmax(self.predict_proba(X), axis=1)
+
+    def fit_predict(self, X, y=None, groups=None) -> np.ndarray:
+        """Fit, then return ``labels_``."""
+        return self.fit(X, groups=groups).labels_
+
+
+# -- synthetic data and evaluation ------------------------------------------------------------
+
+
+def switching_sequence(
+    *, n_samples: int, mean_stay: float, separation: float, noise: float, rng, n_features=2
+):
+    """A sequence that switches between two Gaussian states with geometric stays.
+
+    State ``z_t`` ∈ {0, 1} flips with probability ``1 / mean_stay`` at every step (stays are
+    geometric with mean ``mean_stay`` samples); ``x_t = m_{z_t} + noise · ε_t`` with
+    ``m_0 = 0``, ``m_1 = separation · e_1`` and ``ε_t ~ N(0, I)`` (``·`` per feature).
+
+    Parameters
+    ----------
+    n_samples : int
+    mean_stay : float
+        Mean stay in a state, samples (> 1).
+    separation : float
+        Distance between the two means, units of ``x``.
+    noise : float or array-like, shape (n_features,)
+        Standard deviation of the noise, > 0: one value (isotropic) or one per feature (a
+        noisy nuisance feature that the states do not change is the hard case for EM).
+    rng : numpy.random.Generator
+    n_features : int, default=2
+
+    Returns
+    -------
+    X : ndarray, shape (n_samples, n_features)
+    z : ndarray of int, shape (n_samples,)
+    """
+    if mean_stay <= 1:
+        raise ParameterError(f"mean_stay must be > 1, got {mean_stay!r}")
+    sd = np.broadcast_to(np.asarray(noise, dtype=float), (n_features,))
+    if not np.all(np.isfinite(sd) & (sd > 0)):
+        raise ParameterError(f"noise must be > 0 (one value or one per feature), got {noise!r}")
+    flips = rng.random(n_samples) < 1.0 / mean_stay
+    flips[0] = False
+    z = (np.cumsum(flips) + rng.integers(2)) % 2
+    means = np.zeros((2, n_features))
+    means[1, 0] = separation
+    X = means[z] + sd * rng.standard_normal((n_samples, n_features))
+    return X, z.astype(int)
+
+
+def best_permutation_accuracy(z_true, z_pred) -> float:
+    """Accuracy of ``z_pred`` under the label permutation that maximises it (Hungarian)."""
+    z_true, z_pred = np.asarray(z_true).ravel(), np.asarray(z_pred).ravel()
+    if z_true.shape != z_pred.shape or z_true.size == 0:
+        raise DataError(f"need two label arrays of one equal, non-zero length, got "
+                        f"{z_true.shape} and {z_pred.shape}")
+    t, ti = np.unique(z_true, return_inverse=True)
+    p, pi = np.unique(z_pred, return_inverse=True)
+    C = np.zeros((len(t), len(p)))
+    np.add.at(C, (ti, pi), 1)
+    r, c = linear_sum_assignment(C, maximize=True)
+    return float(C[r, c].sum() / z_true.size)
