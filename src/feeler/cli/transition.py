@@ -1,0 +1,84 @@
+"""``feeler sim transition``: learn two surfaces unlabelled, then detect the way back (Table II)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from feeler import __version__
+from feeler.cli.common import dump_json, progress
+from feeler.control.transition import METHODS, PAPER_TABLE2, TransitionConfig, run_transition_trials
+
+__all__ = ["cmd_transition", "register_transition"]
+
+
+def _pair(text: str) -> tuple[str, ...]:
+    parts = tuple(t.strip() for t in text.split(",") if t.strip())
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected two surfaces A,B, got {text!r}")
+    return parts
+
+
+def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Add the ``transition`` command to the ``feeler sim`` sub-commands."""
+    defaults = TransitionConfig()
+    t = sim_subparsers.add_parser(
+        "transition",
+        help="learn-then-detect transition experiment (Giguère & Dudek 2009, Table II)",
+        description="Drive straight at 0.15 m/s over surface A then B (crossing in the middle "
+        "of the training time), train a two-Gaussian model on the unlabelled, time-ordered "
+        "window features (paper-8 → standardise → PCA 2) by the windowless method or EM, turn "
+        "180° and drive back from B; stop at the first change of class after at least ten "
+        "consistent classifications. A trial succeeds when the stop is just past the real "
+        "crossing; a stop before it is an early false detection.",
+    )
+    t.add_argument("--pair", type=_pair, required=True, metavar="A,B",
+                   help="surfaces: A (trained first, target of the return) and B; the paper: "
+                   + "; ".join(f"{a},{b} ({v['train_s']:g} s)"
+                               for (a, b), v in PAPER_TABLE2.items()))
+    t.add_argument("--train-s", type=float, required=True, metavar="S",
+                   help="training drive, s (the crossing is at S/2)")
+    t.add_argument("--trials", type=int, default=20, help="trials (default 20)")
+    t.add_argument("--method", choices=METHODS, default="windowless",
+                   help="two-Gaussian model: windowless objective or EM (default windowless)")
+    t.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    t.add_argument("--window-s", type=float, default=defaults.window_s,
+                   help=f"window, s (default {defaults.window_s:g})")
+    t.add_argument("--hop-s", type=float, default=defaults.hop_s,
+                   help=f"hop between windows, s (default {defaults.hop_s:g})")
+    t.add_argument("--tolerance", type=int, default=defaults.tolerance,
+                   help="windows after the first all-A window still counted as a success "
+                   f"(default {defaults.tolerance})")
+    t.add_argument("--confirm", type=int, default=defaults.confirm,
+                   help="consecutive windows of the other class needed to stop (default "
+                   f"{defaults.confirm}; >1 is a debouncing variant, not the paper's rule)")
+    t.add_argument("--speed", type=float, default=defaults.speed_mps,
+                   help=f"drive speed, m/s (default {defaults.speed_mps:g})")
+    t.add_argument("--json", default=None, metavar="OUT",
+                   help="write the results as JSON ('-': stdout)")
+    t.add_argument("--no-progress", action="store_true")
+    t.set_defaults(func=cmd_transition)
+    return t
+
+
+def cmd_transition(args: argparse.Namespace) -> int:
+    cfg = TransitionConfig(
+        pair=tuple(args.pair), train_s=args.train_s, n_trials=args.trials, method=args.method,
+        seed=args.seed, window_s=args.window_s, hop_s=args.hop_s, tolerance=args.tolerance,
+        speed_mps=args.speed, confirm=args.confirm,
+    )
+    with progress(cfg.n_trials, "trials", enabled=not args.no_progress) as tick:
+        res = run_transition_trials(cfg, progress=tick)
+    paper = PAPER_TABLE2.get(cfg.pair)
+    ref = "" if paper is None or paper["train_s"] != cfg.train_s else (
+        f" (paper: {paper['successes']}/{paper['trials']} = {100 * paper['success_rate']:.0f} %)")
+    print(f"{cfg.pair[0]} → {cfg.pair[1]}, {cfg.train_s:g} s, {cfg.method}: "
+          f"{res['successes']}/{res['n_trials']} = {100 * res['success_rate']:.0f} %{ref}; "
+          f"early false {res['early_false']}, missed {res['missed']}; "
+          f"{res['seconds']:.1f} s", file=sys.stderr if args.json == "-" else sys.stdout)
+    out = {k: res[k] for k in ("successes", "failures", "early_false", "missed", "n_trials",
+                               "success_rate", "seconds", "pair", "train_s", "method")}
+    out.update(paper_success_rate=None if not ref else paper["success_rate"],
+               config=res["config"], trials=res["trials"], feeler_version=__version__)
+    dump_json(out, args.json)
+    return 0
