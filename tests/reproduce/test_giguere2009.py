@@ -24,6 +24,7 @@ def tiny_report(tmp_path_factory):
         contour_seconds_per_class=40.0,
         contour_runs_per_class=4,
         contour_surfaces=("grass", "paving"),
+        table2_trials=1,
     )
     calls = []
 
@@ -94,6 +95,20 @@ def test_contour_section_reports_a_completed_loop(tiny_report):
     assert (out / "trajectory.png").stat().st_size > 0
     md = (out / "report.md").read_text()
     assert "contour following" in md and "| right sensor on the track (%) | 94.2 |" in md
+
+
+def test_table2_has_three_pairs_for_both_models(tiny_report):
+    out, res, _ = tiny_report
+    rows = res["table2"]
+    assert {tuple(r["pair"]) for r in rows} == {
+        ("terrazzo", "tiled_linoleum"),
+        ("untiled_linoleum", "tiled_linoleum"),
+        ("computer_room", "carpet"),
+    }
+    assert {r["method"] for r in rows} == {"windowless", "gmm"}
+    for r in rows:
+        assert r["successes"] + r["failures"] == r["n_trials"] == 1
+    assert "Table II" in (out / "report.md").read_text()
 
 
 def test_bad_config_is_refused():

@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 
 from feeler import __version__, viz
+from feeler.control.transition import METHODS as TABLE2_METHODS
+from feeler.control.transition import table2
 from feeler.errors import DataError, ParameterError
 from feeler.evaluation import evaluate, pca_sweep
 from feeler.features import kurtosis, skewness
@@ -95,11 +97,12 @@ class Giguere2009Config:
     contour_seconds_per_class: float = 300.0
     contour_runs_per_class: int = 6
     contour_surfaces: tuple[str, ...] | None = None
+    table2_trials: int = 10
 
     def __post_init__(self) -> None:
         if not self.windows_s or min(self.windows_s) <= 0:
             raise ParameterError(f"windows_s must be positive lengths, got {self.windows_s}")
-        for name in ("n_splits", "pca_splits", "runs_per_class", "contour_loops"):
+        for name in ("n_splits", "pca_splits", "runs_per_class", "contour_loops", "table2_trials"):
             if int(getattr(self, name)) < 1:
                 raise ParameterError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.seconds_per_class <= 0:
@@ -118,6 +121,7 @@ class Giguere2009Config:
                 contour_seconds_per_class=40.0,
                 contour_runs_per_class=4,
                 contour_surfaces=("grass", "paving"),
+                table2_trials=2,
             ),
             **changes,
         )
@@ -292,6 +296,13 @@ def run(
     else:
         logger.info("no grass and paving classes in %s: contour following skipped", data)
 
+    if data is None:
+        n_rows = 3 * len(TABLE2_METHODS)
+        tick = progress("Table II (learn, then detect the transition)", n_rows * cfg.table2_trials)
+        results["table2"] = table2(
+            n_trials=cfg.table2_trials, seed=cfg.seed, methods=TABLE2_METHODS, progress=tick
+        )
+
     rng = np.random.default_rng(cfg.seed)
     x, xr, rate, fig3 = _fig3(ds, rng)
     results["phase_randomization"] = fig3
@@ -437,6 +448,36 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             f"This report drives {res['contour']['config']['loops']} loops to keep `make run` "
             "short; the paper's claim (> 1000 loops) is checked with "
             "`feeler sim contour --loops 1000 --json contour.json` (about 4 minutes)."
+        )
+    if "table2" in res:
+        rep.heading("Table II — unsupervised learning, then detecting the transition")
+        rep.paragraph(
+            "The robot drives straight at 0.15 m/s over two surfaces for the training time "
+            "(crossing half-way), keeps 2 principal components of the paper-8 features, fits two "
+            "Gaussians without labels, turns 180° and stops when it detects the transition "
+            "(success: just past it, after at least ten consistent classifications). "
+            f"{cfg.table2_trials} trials per row (the paper: 20); "
+            "`feeler sim transition --pair A,B --train-s S --trials 20` runs one row."
+        )
+        rows = [
+            [
+                " / ".join(r["pair"]),
+                f"{r['train_s']:g} s",
+                r["method"],
+                f"{r['successes']}/{r['n_trials']} = {100 * r['success_rate']:.0f} %",
+                r["early_false"],
+                r["missed"],
+                f"{100 * r['paper_success_rate']:.0f} %" if r["method"] == "windowless" else "—",
+            ]
+            for r in res["table2"]
+        ]
+        rep.table(
+            ["surfaces", "training", "model", "success", "early false", "missed", "paper"], rows
+        )
+        rep.paragraph(
+            "On the synthetic data the two linoleum pairs are barely separable at 0.15 m/s "
+            "(a labelled classifier reaches about 70 % per window), so most of their trials end "
+            "in early false detections — the paper's failure mode, far more often."
         )
     rep.heading("Fig. 2 — signals")
     rep.figure("signals.png", "Rod-tip acceleration over several surfaces (0.5 s each).")
