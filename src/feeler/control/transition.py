@@ -44,7 +44,7 @@ from feeler.errors import ParameterError
 from feeler.features import FeatureExtractor
 from feeler.models.windowless import WindowlessClustering
 from feeler.signals.windows import frame
-from feeler.synth import ROD_PRESETS, synth_rod_sequence
+from feeler.sim.drives import rod_surfaces, straight_drive
 
 __all__ = [
     "METHODS",
@@ -73,7 +73,7 @@ PAPER_TABLE2: dict[tuple[str, str], dict[str, Any]] = {
 
 
 def _surface_names() -> list[str]:
-    return list(ROD_PRESETS.names())
+    return rod_surfaces()
 
 
 def _positive(name: str, value, *, integer: bool = False, allow_zero: bool = False):
@@ -276,7 +276,7 @@ def run_transition_trial(config: TransitionConfig, rng: np.random.Generator) -> 
     half = config.train_s / 2
     r_sig, r_model = rng.spawn(2)
     rate = 4000.0
-    rec = synth_rod_sequence(
+    rec = straight_drive(
         [(a, half), (b, half), (b, half), (a, config.extra_s)], rng=r_sig,
         speed_mps=config.speed_mps, difficulty=config.difficulty, rate_hz=rate,
         run_id=f"{a}>{b}>{a}",
