@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from feeler import __version__
-from feeler.cli import data, learn, reproduce, sim, whisker
+from feeler.cli import cluster, data, learn, reproduce, sim, whisker
 from feeler.errors import FeelerError
 
 
@@ -26,6 +26,7 @@ def build_parser() -> argparse.ArgumentParser:
     learn.register(sub)
     sim.register(sub)
     whisker.register(sub)
+    cluster.register(sub)
     return parser
 
 
