@@ -9,6 +9,7 @@ import pytest
 
 from feeler.cli import cluster
 from feeler.errors import ParameterError
+from feeler.reproduce import clustering
 
 BOREALTC = "tests/data/borealtc-mini"
 
@@ -70,23 +71,23 @@ def test_path_needs_a_window_length():
 
 
 def test_rod_switching_data_shapes_and_truth():
-    X, z, groups = cluster.rod_switching_data(n_stretches=4, seed=1)
+    X, z, groups = clustering.rod_switching_data(n_stretches=4, seed=1)
     assert X.ndim == 2 and X.shape[1] == 2 and X.shape[0] == z.shape[0] == groups.shape[0]
     assert set(z.tolist()) == {0, 1}
     assert int(np.sum(z[1:] != z[:-1])) == 3  # four stretches, three switches
     with pytest.raises(ParameterError, match="mean_stretch_s"):
-        cluster.rod_switching_data(mean_stretch_s=0.2)
+        clustering.rod_switching_data(mean_stretch_s=0.2)
 
 
 def test_clustering_table_rows(monkeypatch):
     from feeler.evaluation import switching_data
 
     # Small stand-ins for the data sets: the table's shape is under test, not the methods.
-    monkeypatch.setattr(cluster, "switching_data",
+    monkeypatch.setattr(clustering, "switching_data",
                         lambda seed, **kw: switching_data(seed=seed, n_samples=200))
-    monkeypatch.setattr(cluster, "rod_switching_data",
+    monkeypatch.setattr(clustering, "rod_switching_data",
                         lambda **kw: switching_data(seed=1, n_samples=200))
-    rows = cluster.clustering_table(quick=True)
+    rows = clustering.clustering_table(quick=True)
     methods = ["gmm", "hmm", "kmeans", "window", "windowless"]
     assert [(r["data"], r["method"]) for r in rows] == [
         (d, m) for d in ("synthetic-switching", "rod-terrazzo,tiled_linoleum") for m in methods

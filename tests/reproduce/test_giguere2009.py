@@ -25,6 +25,7 @@ def tiny_report(tmp_path_factory):
         contour_runs_per_class=4,
         contour_surfaces=("grass", "paving"),
         table2_trials=1,
+        clustering_quick=True,
     )
     calls = []
 
@@ -109,6 +110,14 @@ def test_table2_has_three_pairs_for_both_models(tiny_report):
     for r in rows:
         assert r["successes"] + r["failures"] == r["n_trials"] == 1
     assert "Table II" in (out / "report.md").read_text()
+
+
+def test_clustering_table_covers_every_method(tiny_report):
+    out, res, _ = tiny_report
+    methods = {r["method"] for r in res["clustering"]}
+    assert methods == {"gmm", "hmm", "kmeans", "window", "windowless"}
+    assert all(0.0 <= r["accuracy"] <= 1.0 for r in res["clustering"])
+    assert "windowless method and competitors" in (out / "report.md").read_text()
 
 
 def test_bad_config_is_refused():

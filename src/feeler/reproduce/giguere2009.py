@@ -29,6 +29,7 @@ from feeler.errors import DataError, ParameterError
 from feeler.evaluation import evaluate, pca_sweep
 from feeler.features import kurtosis, skewness
 from feeler.models import make_model
+from feeler.reproduce.clustering import clustering_table
 from feeler.reproduce.contour import (
     ContourExperimentConfig,
     add_contour_section,
@@ -98,6 +99,7 @@ class Giguere2009Config:
     contour_runs_per_class: int = 6
     contour_surfaces: tuple[str, ...] | None = None
     table2_trials: int = 10
+    clustering_quick: bool = False
 
     def __post_init__(self) -> None:
         if not self.windows_s or min(self.windows_s) <= 0:
@@ -122,6 +124,7 @@ class Giguere2009Config:
                 contour_runs_per_class=4,
                 contour_surfaces=("grass", "paving"),
                 table2_trials=2,
+                clustering_quick=True,
             ),
             **changes,
         )
@@ -297,6 +300,9 @@ def run(
         logger.info("no grass and paving classes in %s: contour following skipped", data)
 
     if data is None:
+        tick = progress("clustering: methods × data sets", 1)
+        results["clustering"] = clustering_table(seed=cfg.seed, quick=cfg.clustering_quick)
+        tick(1)
         n_rows = 3 * len(TABLE2_METHODS)
         tick = progress("Table II (learn, then detect the transition)", n_rows * cfg.table2_trials)
         results["table2"] = table2(
@@ -448,6 +454,26 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             f"This report drives {res['contour']['config']['loops']} loops to keep `make run` "
             "short; the paper's claim (> 1000 loops) is checked with "
             "`feeler sim contour --loops 1000 --json contour.json` (about 4 minutes)."
+        )
+    if "clustering" in res:
+        rep.heading("Unsupervised terrain learning — windowless method and competitors")
+        rep.paragraph(
+            "Two-cluster accuracy under the best label permutation / adjusted Rand index on "
+            "time-ordered sequences: a fast-switching noisy synthetic sequence (stays of about 20 "
+            "samples), the rod simulator alternating the paper's surface pairs (0.5 s windows, "
+            "paper-8 → PCA 2) — `feeler cluster --data … --method …` runs one cell."
+        )
+        methods = sorted({r["method"] for r in res["clustering"]})
+        by = {(r["data"], r["method"]): r for r in res["clustering"]}
+        rows = [
+            [d, *(f"{by[d, m]['accuracy']:.3f} / {by[d, m]['ari']:.2f}" for m in methods)]
+            for d in dict.fromkeys(r["data"] for r in res["clustering"])
+        ]
+        rep.table(["data", *methods], rows)
+        rep.paragraph(
+            "The windowless objective beats the methods that pool samples (EM-GMM, k-means) on "
+            "fast-switching data; a Gaussian HMM trained by EM, which models the switching "
+            "itself, does better still on the synthetic Markov sequence."
         )
     if "table2" in res:
         rep.heading("Table II — unsupervised learning, then detecting the transition")
