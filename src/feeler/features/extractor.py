@@ -54,7 +54,8 @@ class FeatureExtractor(TransformerMixin, BaseEstimator):
     thresholds_ : ndarray, shape (n_channels, n_thresholds)
     n_channels_ : int
     n_samples_ : int
-        Window length seen in ``fit``; ``transform`` accepts other lengths.
+        Window length seen in ``fit``. ``transform`` accepts other lengths for 3-D windows;
+        2-D input (one channel) must keep the fitted length, as scikit-learn requires.
     feature_names_out_ : ndarray of str
 
     Examples

@@ -17,7 +17,7 @@ from __future__ import annotations
 import logging
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -37,6 +37,7 @@ from feeler.control import (
 from feeler.errors import DataError, ParameterError
 from feeler.evaluation import RunSplit
 from feeler.models import make_model
+from feeler.reproduce.progress import Progress, no_progress
 from feeler.reproduce.report import Report
 from feeler.signals import Recording, make_windows
 from feeler.sim import PlaybackSensor, SyntheticSensor, TerrainSensor
@@ -65,7 +66,6 @@ PAPER_CONTOUR: dict[str, Any] = {
 }
 
 SENSORS = ("playback", "synthetic")
-Progress = Callable[[str, int], Callable[[int], None]]
 
 
 @dataclass(frozen=True)
@@ -266,10 +266,6 @@ def _direction(track: Any) -> str:
     return "counter-clockwise" if getattr(track, "direction", 1) > 0 else "clockwise"
 
 
-def _noop(desc: str, total: int) -> Callable[[int], None]:
-    return lambda n=1: None
-
-
 def run_contour_experiment(
     out_dir: str | Path,
     *,
@@ -298,7 +294,7 @@ def run_contour_experiment(
         ``figure`` (file name) and ``seconds``.
     """
     cfg = config or ContourExperimentConfig()
-    progress = progress or _noop
+    progress = progress or no_progress
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

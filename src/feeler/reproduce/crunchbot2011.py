@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -36,6 +36,7 @@ from feeler.evaluation import evaluate
 from feeler.features import FeatureExtractor
 from feeler.models import RadialDistanceRegressor, StationaryNaiveBayes, make_model, tip_or_shaft
 from feeler.models.radial import peak_deflection
+from feeler.reproduce.progress import Progress, no_progress
 from feeler.reproduce.report import Report
 from feeler.signals import LabelSegment, Recording, WindowSet, make_windows
 from feeler.synth import (
@@ -71,7 +72,6 @@ PAPER: dict[str, Any] = {
     "window_samples": 200,
 }
 
-Progress = Callable[[str, int], Callable[[int], None]]
 
 
 @dataclass(frozen=True)
@@ -169,10 +169,6 @@ class Crunchbot2011Config:
             ),
             **changes,
         )
-
-
-def _noop(desc: str, total: int) -> Callable[[int], None]:
-    return lambda n=1: None
 
 
 # -- the Fig. 4 trace ---------------------------------------------------------------------
@@ -473,7 +469,7 @@ def run(
         What ``results.json`` holds (without the raw trace signals).
     """
     cfg = config or Crunchbot2011Config()
-    progress = progress or _noop
+    progress = progress or no_progress
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -35,6 +35,7 @@ from feeler.reproduce.contour import (
     add_contour_section,
     run_contour_experiment,
 )
+from feeler.reproduce.progress import Progress, no_progress
 from feeler.reproduce.report import Report
 from feeler.signals import Dataset, Recording, load_dataset, make_windows
 from feeler.synth import OUTDOOR, phase_randomize, synth_rod_dataset
@@ -65,7 +66,6 @@ PAPER: dict[str, Any] = {
     "pca_note": "no significant gain beyond 6 principal dimensions",
 }
 
-Progress = Callable[[str, int], Callable[[int], None]]
 
 
 @dataclass(frozen=True)
@@ -128,10 +128,6 @@ class Giguere2009Config:
             ),
             **changes,
         )
-
-
-def _noop(desc: str, total: int) -> Callable[[int], None]:
-    return lambda n=1: None
 
 
 def _load(
@@ -251,7 +247,7 @@ def run(
         What ``results.json`` holds.
     """
     cfg = config or Giguere2009Config()
-    progress = progress or _noop
+    progress = progress or no_progress
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
