@@ -1,5 +1,8 @@
 """The eight time/frequency features of Giguère & Dudek (ICRA 2009), as pure functions.
 
+These are the reference definitions, each a few numpy passes; the ``paper8`` feature set
+computes the same numbers in two compiled sweeps per window (:mod:`feeler.features._fused`).
+
 Every function takes windows with time on the last axis, ``x`` of shape ``(..., n_samples)``,
 and returns one value per window, shape ``(...)``. All are vectorised: a whole batch of windows
 is one numpy call, with no Python loop over windows.
@@ -43,8 +46,9 @@ def variance(x: np.ndarray) -> np.ndarray:
 def central_moments(x: np.ndarray) -> tuple[np.ndarray, ...]:
     r"""Mean and central moments :math:`m_2 \ldots m_5` of every window in one sweep.
 
-    :math:`m_k = \frac{1}{W}\sum_t (a(t) - \bar a)^k`, with shared products and ``einsum``
-    reductions (no ``**`` and one temporary in all).
+    :math:`m_k = \frac{1}{W}\sum_t (a(t) - \bar a)^k`, from the deviations :math:`d` and
+    their squares :math:`p = d^2`: :math:`m_2 = \sum p`, :math:`m_3 = p \cdot d`, then
+    :math:`p \leftarrow p^2`, :math:`m_4 = \sum p`, :math:`m_5 = p \cdot d` (no ``**``).
 
     Returns
     -------
@@ -57,11 +61,10 @@ def central_moments(x: np.ndarray) -> tuple[np.ndarray, ...]:
     p = d * d
     m = np.empty((4, flat.shape[0]))
     p.sum(axis=-1, out=m[0])
-    np.einsum("ij,ij->i", p, d, out=m[1])
+    np.vecdot(p, d, out=m[1])
     p *= p
     p.sum(axis=-1, out=m[2])
-    p *= d
-    p.sum(axis=-1, out=m[3])
+    np.vecdot(p, d, out=m[3])
     m /= flat.shape[-1]
     return mu.reshape(shape), *(v.reshape(shape) for v in m)
 

@@ -14,12 +14,12 @@ A feature set maps windows ``(n_windows, n_channels, n_samples)`` plus the state
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from feeler._registry import Registry
-from feeler.features import paper8, spectral
+from feeler.features import _fused, spectral
 
 __all__ = ["FEATURE_SETS", "FeatureSet", "FitState", "feature_set"]
 
@@ -32,9 +32,12 @@ class FitState:
     ----------
     thresholds : ndarray, shape (n_channels, n_thresholds)
         Crossing levels per channel (feature 6 of the paper), uniformly spaced.
+    work : Workspace
+        Scratch arrays a feature set may reuse across the blocks of one ``transform``.
     """
 
     thresholds: np.ndarray
+    work: _fused.Workspace = field(default_factory=_fused.Workspace, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -72,26 +75,19 @@ PAPER8_NAMES = (
 )
 
 
-def _crossings(x: np.ndarray, state: FitState, out: np.ndarray) -> None:
-    """Feature 6 of every channel into ``out`` (n_windows, n_channels), uniform levels."""
+def _uniform_levels(state: FitState) -> tuple[np.ndarray, np.ndarray, int]:
+    """``low``, ``step`` (per channel) and the count of the uniform crossing levels."""
     th = state.thresholds
     n = th.shape[1]
     step = (th[:, -1] - th[:, 0]) / (n - 1) if n > 1 else np.ones(len(th))
-    for c in range(x.shape[1]):
-        out[:, c] = paper8.uniform_crossings(x[:, c], low=th[c, 0], step=float(step[c]), n_levels=n)
+    return th[:, 0], step, n
 
 
 @feature_set("paper8", names=PAPER8_NAMES)
 def _paper8(x: np.ndarray, state: FitState) -> np.ndarray:
     """The eight features of Giguère & Dudek (ICRA 2009)."""
-    out = np.empty((*x.shape[:-1], len(PAPER8_NAMES)))
-    mu, m2, m3, m4, m5 = paper8.central_moments(x)
-    out[..., 0], out[..., 1] = mu, m2
-    out[..., 2], out[..., 3], out[..., 4] = paper8.standardise(mu, m2, m3, m4, m5)
-    _crossings(x, state, out[..., 5])
-    out[..., 6] = paper8.total_variation(x)
-    out[..., 7] = paper8.upper_spectrum(x)
-    return out
+    low, step, n = _uniform_levels(state)
+    return _fused.paper8_features(x, low=low, step=step, n_levels=n, work=state.work)
 
 
 N_BANDS = 8
