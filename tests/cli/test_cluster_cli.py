@@ -39,6 +39,13 @@ def test_synthetic_switching_json(tmp_path, capsys):
     assert "accuracy" in capsys.readouterr().out
 
 
+def test_synthetic_textured_json(tmp_path):
+    out = tmp_path / "r.json"
+    assert run(["--data", "synthetic-textured", "--method", "kmeans", "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["data"] == "synthetic-textured" and d["synthetic"]["texture"] == 8.0
+
+
 def test_borealtc_two_classes_json(tmp_path):
     out = tmp_path / "r.json"
     rc = cluster.main(["--data", BOREALTC, "--classes", "ICE,SNOW", "--window-s", "0.5",
@@ -84,12 +91,25 @@ def test_clustering_table_rows(monkeypatch):
 
     # Small stand-ins for the data sets: the table's shape is under test, not the methods.
     monkeypatch.setattr(clustering, "switching_data",
-                        lambda seed, **kw: switching_data(seed=seed, n_samples=200))
+                        lambda seed, preset, **kw: switching_data(seed=seed, preset=preset,
+                                                                  n_samples=200))
     monkeypatch.setattr(clustering, "rod_switching_data",
                         lambda **kw: switching_data(seed=1, n_samples=200))
     rows = clustering.clustering_table(quick=True)
     methods = ["gmm", "hmm", "kmeans", "window", "windowless"]
-    assert [(r["data"], r["method"]) for r in rows] == [
-        (d, m) for d in ("synthetic-switching", "rod-terrazzo,tiled_linoleum") for m in methods
-    ]
+    data = ("synthetic-switching", "synthetic-textured", "rod-terrazzo,tiled_linoleum")
+    assert [(r["data"], r["method"]) for r in rows] == [(d, m) for d in data for m in methods]
     assert all(0.0 <= r["accuracy"] <= 1.0 and r["seconds"] > 0 for r in rows)
+
+
+def test_repeats_average_over_seeds(tmp_path):
+    out = tmp_path / "r.json"
+    assert run(["--data", "synthetic-switching", "--method", "kmeans", "--repeats", "3",
+                "--seed", "4", "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    accs = [r["accuracy"] for r in d["per_seed"]]
+    assert [r["seed"] for r in d["per_seed"]] == [4, 5, 6]
+    assert d["accuracy"] == pytest.approx(np.mean(accs)) and d["accuracy_std"] >= 0
+    assert len(set(accs)) > 1  # new sequences, not one sequence three times
+    with pytest.raises(ParameterError, match="--repeats"):
+        run(["--data", "synthetic-switching", "--method", "kmeans", "--repeats", "0"])

@@ -174,3 +174,19 @@ def test_dataset_switching_data_interleaves_runs():
         dataset_switching_data(ds, classes=["ICE", "LAVA"], window_s=0.5)
     with pytest.raises(ParameterError, match="distinct"):
         dataset_switching_data(ds, classes=["ICE"], window_s=0.5)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_windowless_beats_em_and_the_hmm_on_a_textured_terrain(seed):
+    """The regime of the windowless method: the likelihood's best split is not the terrains."""
+    X, z, g = switching_data(seed=seed, preset="synthetic-textured")
+    acc = {r["method"]: r["accuracy"]
+           for r in compare_methods(X, z, methods=["windowless", "gmm", "hmm"], groups=g, seed=0)}
+    assert acc["windowless"] > 0.85
+    assert acc["windowless"] > acc["gmm"] + 0.05
+    assert acc["windowless"] > acc["hmm"] + 0.05
+
+
+def test_unknown_synthetic_preset():
+    with pytest.raises(ParameterError, match="synthetic-textured"):
+        switching_data(preset="synthetic-nope")

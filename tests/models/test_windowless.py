@@ -179,3 +179,46 @@ def test_bad_parameters(params, match):
 def test_too_few_samples():
     with pytest.raises(DataError, match="n_components=3"):
         WindowlessClustering(n_components=3).fit(np.array([[0.0, 1.0], [1.0, 0.0]]))
+
+
+def test_textured_sequence_has_two_kinds_in_state_0():
+    X, z = switching_sequence(n_samples=20000, mean_stay=20, separation=2.0, noise=0.5,
+                              texture=8.0, texture_p=0.3, rng=np.random.default_rng(0))
+    high = X[:, 1] > 4.0
+    assert high[z == 1].mean() > 0.99  # the rough terrain sits level with the second kind
+    assert high[z == 0].mean() == pytest.approx(0.3, abs=0.02)
+    assert X[z == 1, 0].mean() == pytest.approx(2.0, abs=0.05)
+    with pytest.raises(ParameterError, match="texture_p"):
+        switching_sequence(n_samples=10, mean_stay=5, separation=1, noise=1, texture=1,
+                           texture_p=1.0, rng=np.random.default_rng(0))
+    with pytest.raises(ParameterError, match="n_features >= 2"):
+        switching_sequence(n_samples=10, mean_stay=5, separation=1, noise=1, texture=1,
+                           n_features=1, rng=np.random.default_rng(0))
+
+
+def test_temporal_start_finds_the_states_em_misses():
+    """On a textured terrain EM splits the kinds of sample; the block start splits the states."""
+    from feeler.models.windowless import _block_start
+
+    X, z = switching_sequence(n_samples=2000, mean_stay=20, separation=2.0, noise=1.0,
+                              texture=8.0, rng=np.random.default_rng(2))
+    Z = (X - X.mean(0)) / X.std(0)
+    mask = np.ones(len(X) - 1, dtype=bool)
+    mu, U, w = _block_start(Z, mask, 2, 10, 0, 1e-6)
+    assert U.shape == (2, 2, 2) and np.allclose(U, np.triu(U)) and w.sum() == pytest.approx(1)
+    d = ((Z[:, None, :] - mu[None]) ** 2).sum(-1)  # nearest start mean
+    assert best_permutation_accuracy(z, d.argmin(1)) > 0.8
+    em = GaussianMixture(2, random_state=0).fit_predict(Z)
+    assert best_permutation_accuracy(z, em) < 0.8
+    # Blocks never straddle runs: with every pair cut, each sample is a block of its own.
+    assert _block_start(Z[:3], np.zeros(2, dtype=bool), 2, 10, 0, 1e-6) is None  # too few
+
+
+def test_block_parameter():
+    X, _ = switching_sequence(n_samples=300, mean_stay=20, separation=3.0, noise=1.0,
+                              rng=np.random.default_rng(0))
+    with pytest.raises(ParameterError, match="block"):
+        WindowlessClustering(block=1).fit(X)
+    a = WindowlessClustering(block=0, random_state=0).fit(X)  # EM starts only
+    b = WindowlessClustering(block=20, random_state=0).fit(X)
+    assert a.objective_ > 0 and b.objective_ > 0

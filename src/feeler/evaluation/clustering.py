@@ -65,6 +65,8 @@ from feeler.signals import Dataset, Recording, WindowSet, make_windows
 __all__ = [
     "CLUSTERING_METHODS",
     "SWITCHING",
+    "SYNTHETIC_SETS",
+    "TEXTURED",
     "cluster_sequence",
     "compare_methods",
     "dataset_switching_data",
@@ -79,9 +81,17 @@ logger = logging.getLogger(__name__)
 #: Clustering methods by name: ``fn(X, k, groups, seed, **params) -> labels``.
 CLUSTERING_METHODS: Registry[Callable[..., np.ndarray]] = Registry("clustering method")
 
-#: The synthetic setting where the windowless method is made to win (tests/models): fast
-#: switching, means 2 apart on feature 0 with unit noise, a nuisance feature 1 with noise 2.5.
+#: Fast switching between two Gaussian states: means 2 apart on feature 0 with unit noise, a
+#: nuisance feature 1 with noise 2.5. EM on the pooled samples splits the nuisance; the data
+#: are exactly a Gaussian HMM, so the HMM (which also decodes with context) is best here.
 SWITCHING = dict(n_samples=2000, mean_stay=20, separation=2.0, noise=(1.0, 2.5))
+#: Fast switching where one terrain is *textured*: half its samples are shifted by 8 on feature
+#: 1, level with the other terrain (see :func:`~feeler.models.windowless.switching_sequence`).
+#: The likelihood (EM, HMM) prefers the split into kinds of sample; the windowless objective
+#: prefers the states the sequence stays in.
+TEXTURED = dict(n_samples=2000, mean_stay=20, separation=2.0, noise=1.0, texture=8.0)
+#: The synthetic sequences by the name ``--data`` gives them.
+SYNTHETIC_SETS = {"synthetic-switching": SWITCHING, "synthetic-textured": TEXTURED}
 
 
 def run_lengths(groups, n: int) -> np.ndarray:
@@ -281,12 +291,18 @@ def compare_methods(
 # -- data sets ---------------------------------------------------------------------------------
 
 
-def switching_data(*, seed: int = 0, **overrides: Any):
-    """(a) Synthetic fast switching: :func:`switching_sequence` with :data:`SWITCHING`.
+def switching_data(*, seed: int = 0, preset: str = "synthetic-switching", **overrides: Any):
+    """(a) Synthetic fast switching: :func:`switching_sequence` with a preset.
 
-    Returns ``(X, z, groups)``; one run (``groups`` all zero).
+    ``preset`` names an entry of :data:`SYNTHETIC_SETS` (:data:`SWITCHING` or
+    :data:`TEXTURED`); ``overrides`` change its settings. Returns ``(X, z, groups)``; one run
+    (``groups`` all zero).
     """
-    kw = {**SWITCHING, **overrides}
+    if preset not in SYNTHETIC_SETS:
+        raise ParameterError(
+            f"unknown synthetic sequence {preset!r}; choose from {', '.join(SYNTHETIC_SETS)}"
+        )
+    kw = {**SYNTHETIC_SETS[preset], **overrides}
     X, z = switching_sequence(**kw, rng=np.random.default_rng(seed))
     return X, z, np.zeros(len(z), dtype=int)
 

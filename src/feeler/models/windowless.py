@@ -10,8 +10,13 @@ classes it finds are the ones the sequence *stays in*, which tells overlapping s
 where EM on the pooled samples cannot (the terrain changes often, the features are noisy).
 
 The optimiser is L-BFGS-B (:func:`scipy.optimize.minimize`) with an analytic gradient, from
-``n_restarts`` EM fits (sklearn :class:`~sklearn.mixture.GaussianMixture`, k-means++ or
-random-from-data initialisation, different seeds); the lowest penalised ``J`` wins.
+``n_restarts`` starting mixtures; the lowest penalised ``J`` wins. The starts take turns: a
+*temporal* start (cut each run into blocks of ``block`` samples, k-means on the block means,
+each Gaussian the moments of its blocks' samples — it starts near the states the sequence
+stays in) and EM fits (sklearn :class:`~sklearn.mixture.GaussianMixture`, k-means++ or
+random-from-data initialisation). EM alone starts every restart at the likelihood optimum,
+which is the wrong basin exactly when the method matters: a terrain whose samples come in two
+kinds (with or without a crack impact) makes EM split the terrain, not the terrains.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import numpy as np
 from scipy.linalg import solve_triangular
 from scipy.optimize import linear_sum_assignment, minimize
 from sklearn.base import BaseEstimator, ClusterMixin
+from sklearn.cluster import KMeans
 from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
@@ -174,6 +180,42 @@ def _penalised(theta, X, mask, layout: _Layout):
     return J, np.concatenate([g_mu.ravel(), g_tri.ravel(), g_a])
 
 
+def _block_start(Z, mask, k, block, seed, reg):
+    """The temporal start: k-means on the means of ``block``-sample blocks within runs.
+
+    Returns ``(means, precision Cholesky factors, weights)`` of the samples grouped by their
+    block's cluster, or ``None`` when there are fewer than ``k`` blocks or a cluster has too
+    few samples for a covariance (the caller falls back to an EM start).
+    """
+    n, d = Z.shape
+    run = np.concatenate([[0], np.cumsum(~mask)])  # run index of every sample
+    starts = np.flatnonzero(np.concatenate([[True], run[1:] != run[:-1]]))
+    pos = np.arange(n) - np.repeat(starts, np.diff(np.append(starts, n)))
+    ids = np.unique(np.stack([run, pos // block], axis=1), axis=0, return_inverse=True)[1]
+    ids = ids.ravel()
+    n_blocks = int(ids.max()) + 1
+    if n_blocks < k:
+        return None
+    counts = np.bincount(ids, minlength=n_blocks)
+    means = np.stack([np.bincount(ids, Z[:, j], n_blocks) for j in range(d)], axis=1)
+    means /= counts[:, None]
+    lab = KMeans(k, n_init=3, random_state=seed).fit_predict(means)[ids]
+    mu, U, w = np.empty((k, d)), np.empty((k, d, d)), np.empty(k)
+    for c in range(k):
+        Zc = Z[lab == c]
+        if Zc.shape[0] <= d:
+            return None
+        cov = np.atleast_2d(np.cov(Zc, rowvar=False, bias=True)) + reg * np.eye(d)
+        mu[c], U[c], w[c] = Zc.mean(axis=0), _precision_cholesky(cov), Zc.shape[0] / n
+    return mu, U, w
+
+
+def _precision_cholesky(cov):
+    """Upper-triangular ``U`` with ``U Uᵀ = cov⁻¹`` (sklearn's ``precisions_cholesky_``)."""
+    C = np.linalg.cholesky(cov)  # cov = C Cᵀ, so U = C⁻ᵀ
+    return solve_triangular(C, np.eye(cov.shape[0]), lower=True).T
+
+
 def _check_int(name, value, low):
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
         raise ParameterError(f"{name} must be an integer >= {low}, got {value!r}")
@@ -205,6 +247,9 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
     reg_covar : float, default=1e-6
         Floor of the variances, in standardised units: the log-diagonal of every precision
         Cholesky factor is bounded by ``log(1 / sqrt(reg_covar))``.
+    block : int, default=10
+        Samples per block of the temporal start (restarts 0, 3, 6, …; see the module
+        docstring); ``0`` leaves only EM starts.
     min_weight : float, default=0.05
         Degeneracy guard, in ``[0, 1/k)``. Mixing weights are ``min_weight + (1 − k min_weight)
         softmax(a)`` (so ``weights_ >= min_weight`` by construction), and a mean posterior mass
@@ -262,6 +307,7 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
         n_restarts: int = 5,
         max_iter: int = 200,
         reg_covar: float = 1e-6,
+        block: int = 10,
         min_weight: float = 0.05,
         random_state=None,
     ) -> None:
@@ -269,6 +315,7 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
         self.n_restarts = n_restarts
         self.max_iter = max_iter
         self.reg_covar = reg_covar
+        self.block = block
         self.min_weight = min_weight
         self.random_state = random_state
 
@@ -277,6 +324,8 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
         _check_int("n_restarts", self.n_restarts, 1)
         _check_int("max_iter", self.max_iter, 1)
         _check_real("reg_covar", self.reg_covar, 0.0, low_open=True)
+        if _check_int("block", self.block, 0) == 1:
+            raise ParameterError("block must be 0 (no temporal start) or >= 2 samples, got 1")
         _check_real("min_weight", self.min_weight, 0.0, 1.0 / k)
         return k
 
@@ -323,23 +372,29 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
         rs = check_random_state(self.random_state)
         seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
         best = None
+        reg = max(self.reg_covar, 1e-6)
         for r, seed in enumerate(seeds):
-            gm = GaussianMixture(
-                k, covariance_type="full", reg_covar=max(self.reg_covar, 1e-6),
-                init_params="k-means++" if r % 2 == 0 else "random_from_data",
-                max_iter=50, random_state=int(seed),
-            ).fit(Z)
-            U0 = gm.precisions_cholesky_.copy()
+            start = _block_start(Z, mask, k, int(self.block), int(seed), reg) if (
+                self.block and r % 3 == 0) else None
+            kind = "temporal"
+            if start is None:
+                kind = ("k-means++", "random_from_data")[r % 2]
+                gm = GaussianMixture(
+                    k, covariance_type="full", reg_covar=reg, init_params=kind,
+                    max_iter=50, random_state=int(seed),
+                ).fit(Z)
+                start = gm.means_, gm.precisions_cholesky_.copy(), gm.weights_
+            mu0, U0, w0 = start
             di = np.arange(d)
             U0[:, di, di] = np.clip(U0[:, di, di], np.exp(-10.0), np.exp(hi))
-            w0 = np.maximum(gm.weights_, self.min_weight + 1e-3)
-            theta0 = layout.pack(gm.means_, U0, w0 / w0.sum())
+            w0 = np.maximum(w0, self.min_weight + 1e-3)
+            theta0 = layout.pack(mu0, U0, w0 / w0.sum())
             res = minimize(
                 _penalised, theta0, args=(Z, mask, layout), jac=True, method="L-BFGS-B",
                 bounds=bounds, options={"maxiter": int(self.max_iter)},
             )
             f = float(res.fun) if np.isfinite(res.fun) else np.inf
-            logger.debug("restart %d: J=%.4g after %d iterations", r, f, res.nit)
+            logger.debug("restart %d (%s): J=%.4g after %d iterations", r, kind, f, res.nit)
             if best is None or f < best[0]:
                 best = (f, res.x, int(res.nit))
         _, theta, n_iter = best
@@ -349,8 +404,7 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
     def _fit_single(self, Z, mask):
         d = Z.shape[1]
         cov = np.atleast_2d(np.cov(Z, rowvar=False, bias=True)) + self.reg_covar * np.eye(d)
-        C = np.linalg.cholesky(cov)  # cov = C Cᵀ, so U = C⁻ᵀ (upper) gives U Uᵀ = cov⁻¹
-        U = solve_triangular(C, np.eye(d), lower=True).T
+        U = _precision_cholesky(cov)
         self._mu, self._U, self.weights_ = np.zeros((1, d)), U[None], np.ones(1)
         return self._finish(Z, mask, 0)
 
@@ -387,13 +441,21 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
 
 
 def switching_sequence(
-    *, n_samples: int, mean_stay: float, separation: float, noise: float, rng, n_features=2
+    *, n_samples: int, mean_stay: float, separation: float, noise: float, rng, n_features=2,
+    texture: float = 0.0, texture_p: float = 0.5,
 ):
-    """A sequence that switches between two Gaussian states with geometric stays.
+    """A sequence that switches between two states with geometric stays.
 
     State ``z_t`` ∈ {0, 1} flips with probability ``1 / mean_stay`` at every step (stays are
     geometric with mean ``mean_stay`` samples); ``x_t = m_{z_t} + noise · ε_t`` with
     ``m_0 = 0``, ``m_1 = separation · e_1`` and ``ε_t ~ N(0, I)`` (``·`` per feature).
+
+    ``texture > 0`` makes state 0 a *textured* terrain: each of its samples, independently
+    with probability ``texture_p``, is of a second kind, shifted by ``texture · e_2`` (a window
+    that caught a tile-border impact, say), and state 1, a uniformly rough terrain, sits at
+    ``separation · e_1 + texture · e_2`` — level with the second kind. The pooled samples then
+    form two clusters that are *not* the two states; only the way the sequence stays in a state
+    tells them apart.
 
     Parameters
     ----------
@@ -401,12 +463,17 @@ def switching_sequence(
     mean_stay : float
         Mean stay in a state, samples (> 1).
     separation : float
-        Distance between the two means, units of ``x``.
+        Distance between the two means along feature 0, units of ``x``.
     noise : float or array-like, shape (n_features,)
         Standard deviation of the noise, > 0: one value (isotropic) or one per feature (a
         noisy nuisance feature that the states do not change is the hard case for EM).
     rng : numpy.random.Generator
     n_features : int, default=2
+        ``>= 2`` when ``texture`` is used.
+    texture : float, default=0.0
+        Shift of state 0's second kind of sample along feature 1 (0: plain Gaussian states).
+    texture_p : float, default=0.5
+        Probability that a state-0 sample is of the second kind, in (0, 1).
 
     Returns
     -------
@@ -418,12 +485,21 @@ def switching_sequence(
     sd = np.broadcast_to(np.asarray(noise, dtype=float), (n_features,))
     if not np.all(np.isfinite(sd) & (sd > 0)):
         raise ParameterError(f"noise must be > 0 (one value or one per feature), got {noise!r}")
+    if not (np.isfinite(texture) and texture >= 0):
+        raise ParameterError(f"texture must be a finite number >= 0, got {texture!r}")
+    if texture > 0 and n_features < 2:
+        raise ParameterError(f"texture needs n_features >= 2, got {n_features}")
+    if not 0 < texture_p < 1:
+        raise ParameterError(f"texture_p must be in (0, 1), got {texture_p!r}")
     flips = rng.random(n_samples) < 1.0 / mean_stay
     flips[0] = False
     z = (np.cumsum(flips) + rng.integers(2)) % 2
     means = np.zeros((2, n_features))
     means[1, 0] = separation
     X = means[z] + sd * rng.standard_normal((n_samples, n_features))
+    if texture > 0:
+        second = (z == 1) | (rng.random(n_samples) < texture_p)
+        X[:, 1] += texture * second
     return X, z.astype(int)
 
 

@@ -1,8 +1,9 @@
 """The windowless method against its competitors on every data set (rod paper, §V).
 
 One table: all clustering methods of :data:`feeler.evaluation.CLUSTERING_METHODS` × the
-fast-switching synthetic sequence, the rod simulator over the paper's three surface pairs and,
-when a path is given, BorealTC runs of two classes interleaved.
+two fast-switching synthetic sequences (Gaussian states; one textured terrain), the rod
+simulator over the paper's three surface pairs and, when one is given, a recorded dataset's
+runs interleaved class by class.
 """
 
 from __future__ import annotations
@@ -15,12 +16,13 @@ import numpy as np
 from feeler.errors import ParameterError
 from feeler.evaluation.clustering import (
     CLUSTERING_METHODS,
+    SYNTHETIC_SETS,
     compare_methods,
     dataset_switching_data,
     recording_switching_data,
     switching_data,
 )
-from feeler.signals import load_dataset
+from feeler.signals import Dataset, load_dataset
 from feeler.synth import synth_rod_sequence
 
 __all__ = ["ROD_PAIRS", "clustering_table", "rod_switching_data"]
@@ -64,34 +66,49 @@ def clustering_table(
     *,
     seed: int = 0,
     quick: bool = False,
+    dataset: Dataset | None = None,
+    dataset_window_s: float = 1.0,
+    dataset_classes: Sequence[str] | None = None,
     borealtc: str | None = None,
     borealtc_classes: Sequence[str] = ("ICE", "SNOW"),
     borealtc_window_s: float = 0.5,
 ) -> list[dict[str, Any]]:
-    """All methods × the synthetic switching set, the rod sets (and BorealTC if a path is given).
+    """All methods × the synthetic switching sets, the rod sets (and a recorded dataset).
 
-    Settings: ``SWITCHING`` (2000 samples, mean stay 20, separation 2, noise (1, 2.5)); the rod
+    Settings: ``SWITCHING`` (2000 samples, mean stay 20, separation 2, noise (1, 2.5)) and
+    ``TEXTURED`` (the same switching, unit noise, one terrain textured with a shift of 8); the rod
     simulator over each pair of :data:`ROD_PAIRS` (24 stretches of 0.5 + Exp(3.5) s, 0.5 s
-    windows, paper-8 → standardise → PCA 2); BorealTC runs of ``borealtc_classes`` interleaved
-    (``borealtc_window_s`` windows, paper-8 → PCA 2, groups = runs). ``quick`` uses 500
-    synthetic samples, the first rod pair with 10 stretches and 2 windowless restarts. Rows are
-    :func:`~feeler.evaluation.compare_methods` dicts plus ``data``.
+    windows, paper-8 → standardise → PCA 2). ``dataset`` (any :class:`~feeler.signals.Dataset`)
+    adds its runs of ``dataset_classes`` (default all) interleaved class by class
+    (``dataset_window_s`` windows, paper-8 → PCA 2, groups = runs, k = number of classes);
+    ``borealtc`` (a path) does the same for ``borealtc_classes`` of BorealTC. ``quick`` uses
+    500 synthetic samples, the first rod pair with 10 stretches and 2 windowless restarts. Rows
+    are :func:`~feeler.evaluation.compare_methods` dicts plus ``data``.
     """
     methods = CLUSTERING_METHODS.names()
     params = {"windowless": {"n_restarts": 2}} if quick else {}
+    small = {"n_samples": 500} if quick else {}
     sets = {
-        "synthetic-switching": switching_data(seed=seed, **({"n_samples": 500} if quick else {}))
+        name: switching_data(seed=seed, preset=name, **small) for name in SYNTHETIC_SETS
     }
     for pair in ROD_PAIRS[:1] if quick else ROD_PAIRS:
         sets["rod-" + ",".join(pair)] = rod_switching_data(
             surfaces=pair, seed=seed, n_stretches=10 if quick else 24
         )
+    recorded = []
+    if dataset is not None:
+        classes = list(dataset_classes or dataset.classes)
+        recorded.append((dataset, classes, dataset_window_s, "data-"))
     if borealtc is not None:
-        sets["borealtc-" + ",".join(borealtc_classes)] = dataset_switching_data(
-            load_dataset(borealtc), classes=borealtc_classes, window_s=borealtc_window_s
-        )
+        recorded.append((load_dataset(borealtc), list(borealtc_classes), borealtc_window_s,
+                         "borealtc-"))
+    for ds, classes, window_s, prefix in recorded:
+        X, z, g = dataset_switching_data(ds, classes=classes, window_s=window_s)
+        sets[prefix + ",".join(classes)] = (X, z, g, len(classes))
     rows = []
-    for name, (X, z, g) in sets.items():
-        for row in compare_methods(X, z, methods=methods, k=2, groups=g, seed=seed, params=params):
+    for name, item in sets.items():
+        X, z, g = item[:3]
+        k = item[3] if len(item) > 3 else 2
+        for row in compare_methods(X, z, methods=methods, k=k, groups=g, seed=seed, params=params):
             rows.append({"data": name, **row})
     return rows

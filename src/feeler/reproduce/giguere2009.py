@@ -295,10 +295,13 @@ def run(
     else:
         logger.info("no grass and paving classes in %s: contour following skipped", data)
 
+    tick = progress("clustering: methods × data sets", 1)
+    results["clustering"] = clustering_table(
+        seed=cfg.seed, quick=cfg.clustering_quick, dataset=None if data is None else ds,
+        dataset_window_s=cfg.windows_s[0],
+    )
+    tick(1)
     if data is None:
-        tick = progress("clustering: methods × data sets", 1)
-        results["clustering"] = clustering_table(seed=cfg.seed, quick=cfg.clustering_quick)
-        tick(1)
         n_rows = 3 * len(TABLE2_METHODS)
         tick = progress("Table II (learn, then detect the transition)", n_rows * cfg.table2_trials)
         results["table2"] = table2(
@@ -454,10 +457,14 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
     if "clustering" in res:
         rep.heading("Unsupervised terrain learning — windowless method and competitors")
         rep.paragraph(
-            "Two-cluster accuracy under the best label permutation / adjusted Rand index on "
-            "time-ordered sequences: a fast-switching noisy synthetic sequence (stays of about 20 "
-            "samples), the rod simulator alternating the paper's surface pairs (0.5 s windows, "
-            "paper-8 → PCA 2) — `feeler cluster --data … --method …` runs one cell."
+            "Accuracy under the best label permutation / adjusted Rand index on time-ordered "
+            "sequences: two fast-switching synthetic sequences (stays of about 20 samples) — "
+            "`synthetic-switching`, two Gaussian states with a noisy nuisance feature, and "
+            "`synthetic-textured`, where one terrain's samples come in two kinds (with and "
+            "without an impact, the second level with the other terrain) — the rod simulator "
+            "alternating the paper's surface pairs (0.5 s windows, paper-8 → PCA 2) and, for a "
+            "dataset given with `--data`, its runs interleaved class by class. "
+            "`feeler cluster --data … --method …` runs one cell."
         )
         methods = sorted({r["method"] for r in res["clustering"]})
         by = {(r["data"], r["method"]): r for r in res["clustering"]}
@@ -468,8 +475,11 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         rep.table(["data", *methods], rows)
         rep.paragraph(
             "The windowless objective beats the methods that pool samples (EM-GMM, k-means) on "
-            "fast-switching data; a Gaussian HMM trained by EM, which models the switching "
-            "itself, does better still on the synthetic Markov sequence."
+            "fast-switching data. On `synthetic-switching` — exactly a Gaussian HMM — the HMM, "
+            "which also decodes each sample with its neighbours, is best. On "
+            "`synthetic-textured` the likelihood (EM, HMM) prefers the split into kinds of "
+            "sample, and only the windowless objective, which asks for the states the sequence "
+            "stays in, finds the terrains."
         )
     if "table2" in res:
         rep.heading("Table II — unsupervised learning, then detecting the transition")
