@@ -7,7 +7,12 @@ Add each new estimator (or a configuration that exercises a different code path)
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from feeler.features import FeatureExtractor
-from feeler.models import RadialDistanceRegressor, StationaryNaiveBayes, WindowlessClustering
+from feeler.models import (
+    RadialDistanceRegressor,
+    StationaryNaiveBayes,
+    WindowlessClustering,
+    WindowlessLinear,
+)
 
 ESTIMATORS = [
     FeatureExtractor(),
@@ -16,6 +21,7 @@ ESTIMATORS = [
     StationaryNaiveBayes(n_bins=8, alpha=0.5, use_differences=True),
     RadialDistanceRegressor(),
     WindowlessClustering(n_restarts=2, max_iter=50),
+    WindowlessLinear(n_restarts=2, max_iter=50),
 ]
 
 

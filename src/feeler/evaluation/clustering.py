@@ -6,6 +6,9 @@ sequences and scores them the same way:
 
 ``windowless``
     :class:`~feeler.models.WindowlessClustering` (``groups`` drops pairs across runs).
+``windowless-linear``
+    :class:`~feeler.models.WindowlessLinear`: the same objective for linear (multinomial
+    logistic) posteriors, as the journal version allows.
 ``gmm``
     :class:`sklearn.mixture.GaussianMixture`, EM, full covariances, ``n_init=5``.
 ``kmeans``
@@ -60,6 +63,7 @@ from feeler.models.windowless import (
     best_permutation_accuracy,
     switching_sequence,
 )
+from feeler.models.windowless_linear import WindowlessLinear
 from feeler.signals import Dataset, Recording, WindowSet, make_windows
 
 __all__ = [
@@ -153,6 +157,11 @@ def window_features(X: np.ndarray, *, window: int, groups=None) -> tuple[np.ndar
 @CLUSTERING_METHODS.register("windowless")
 def _windowless(X, k, groups, seed, **params):
     return WindowlessClustering(k, random_state=seed, **params).fit_predict(X, groups=groups)
+
+
+@CLUSTERING_METHODS.register("windowless-linear")
+def _windowless_linear(X, k, groups, seed, **params):
+    return WindowlessLinear(k, random_state=seed, **params).fit_predict(X, groups=groups)
 
 
 @CLUSTERING_METHODS.register("gmm")

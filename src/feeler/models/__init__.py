@@ -10,6 +10,7 @@ from feeler.models.windowless import (
     switching_sequence,
     windowless_objective,
 )
+from feeler.models.windowless_linear import WindowlessLinear
 
 __all__ = [
     "MODELS",
@@ -17,6 +18,7 @@ __all__ = [
     "StationaryNaiveBayes",
     "TrainedModel",
     "WindowlessClustering",
+    "WindowlessLinear",
     "best_permutation_accuracy",
     "histogram_log_table",
     "load_model",

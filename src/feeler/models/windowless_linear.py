@@ -1,0 +1,214 @@
+"""The windowless objective for a linear classifier (Giguère & Dudek, AuRo 26, 2009).
+
+The journal version of the windowless method notes that the objective does not need a
+generative model: any classifier with posteriors ``p(c | x, θ)`` can be trained by it. This is
+the linear one — multinomial logistic posteriors ``P = softmax(X W + b)`` — with the same
+``J``, the same mass guard against collapse and the same starts as
+:class:`~feeler.models.WindowlessClustering`. Its classes are separated by hyperplanes rather
+than quadrics, so it has fewer parameters (``k (d + 1)`` rather than ``k (d + 1)(d + 2) / 2``)
+and cannot wrap one class around another.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+from scipy.optimize import minimize
+from sklearn.base import BaseEstimator, ClusterMixin
+from sklearn.mixture import GaussianMixture
+from sklearn.utils import check_random_state
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from feeler.errors import DataError, ParameterError
+from feeler.models.windowless import (
+    MASS_PENALTY,
+    _block_start,
+    _check_int,
+    _check_real,
+    _objective_and_grad,
+    _pair_mask,
+    _posteriors,
+)
+
+__all__ = ["WindowlessLinear"]
+
+logger = logging.getLogger(__name__)
+
+#: Bound on every weight and bias, in standardised units (keeps posteriors differentiable).
+MAX_WEIGHT = 30.0
+
+
+def _lda_start(mu, cov, w):
+    """Linear discriminant of Gaussians with the pooled covariance: ``W`` (d, k), ``b`` (k,)."""
+    pooled = np.einsum("k,kab->ab", w, cov) + 1e-6 * np.eye(mu.shape[1])
+    A = np.linalg.solve(pooled, mu.T)  # Σ⁻¹ μ_c as columns
+    b = -0.5 * np.einsum("ka,ak->k", mu, A) + np.log(w)
+    scale = max(1.0, np.abs(A).max() / (0.5 * MAX_WEIGHT), np.abs(b).max() / (0.5 * MAX_WEIGHT))
+    return A / scale, b / scale
+
+
+def _penalised_linear(theta, Z, mask, k, min_weight, alpha):
+    """Penalised ``J`` of ``softmax(Z W + b)`` and its gradient w.r.t. ``θ = (W, b)``."""
+    n, d = Z.shape
+    W, b = theta[: d * k].reshape(d, k), theta[d * k :]
+    P = _posteriors(Z @ W + b)
+    J, G = _objective_and_grad(P, mask)
+    mass = P.mean(axis=0)
+    unit = max(min_weight, 1e-3)
+    short = np.clip(min_weight - mass, 0, None) / unit
+    J += MASS_PENALTY * n * float((short**2).sum())
+    G = G - (2 * MASS_PENALTY * short / unit)[None, :]
+    J += alpha * n * float((W**2).sum())
+    GL = P * (G - (G * P).sum(axis=1, keepdims=True))
+    gW = Z.T @ GL + 2 * alpha * n * W
+    return J, np.concatenate([gW.ravel(), GL.sum(axis=0)])
+
+
+class WindowlessLinear(ClusterMixin, BaseEstimator):
+    """Linear (multinomial logistic) posteriors fitted by the windowless objective.
+
+    Parameters
+    ----------
+    n_components : int, default=2
+        Number of classes ``k``. ``k = 1`` is accepted for completeness: one class, zero
+        weights, ``J = 0``.
+    n_restarts : int, default=5
+        Starts (temporal, then EM, taking turns as in
+        :class:`~feeler.models.WindowlessClustering`); the lowest penalised ``J`` is kept.
+        Each start is the linear discriminant of its Gaussians (pooled covariance).
+    max_iter : int, default=200
+        L-BFGS-B iterations per restart.
+    alpha : float, default=1e-4
+        Ridge penalty ``alpha · n · ||W||²`` (standardised units): without it ``J`` can keep
+        falling as the posteriors sharpen, and the weights grow without end.
+    block : int, default=10
+        Samples per block of the temporal start; ``0`` leaves only EM starts.
+    min_weight : float, default=0.05
+        Degeneracy guard in ``[0, 1/k)``: a mean posterior mass below it is penalised as in
+        :class:`~feeler.models.WindowlessClustering`.
+    random_state : int, RandomState or None
+
+    Attributes
+    ----------
+    coef_ : ndarray, shape (k, n_features)
+        Weights in the units of ``X``: ``p(c | x) ∝ exp(coef_[c] · x + intercept_[c])``.
+    intercept_ : ndarray, shape (k,)
+    labels_ : ndarray, shape (n_samples,)
+    objective_ : float
+        Windowless ``J`` of the training posteriors (without penalties).
+    n_iter_ : int
+    n_features_in_ : int
+
+    Examples
+    --------
+    >>> from feeler.models import best_permutation_accuracy, switching_sequence
+    >>> X, z = switching_sequence(n_samples=400, mean_stay=20, separation=3.0, noise=1.0,
+    ...                           rng=np.random.default_rng(0))
+    >>> wl = WindowlessLinear(random_state=0).fit(X)
+    >>> wl.coef_.shape, bool(best_permutation_accuracy(z, wl.labels_) > 0.85)
+    ((2, 2), True)
+    """
+
+    def __init__(
+        self,
+        n_components: int = 2,
+        *,
+        n_restarts: int = 5,
+        max_iter: int = 200,
+        alpha: float = 1e-4,
+        block: int = 10,
+        min_weight: float = 0.05,
+        random_state=None,
+    ) -> None:
+        self.n_components = n_components
+        self.n_restarts = n_restarts
+        self.max_iter = max_iter
+        self.alpha = alpha
+        self.block = block
+        self.min_weight = min_weight
+        self.random_state = random_state
+
+    def _check_params(self) -> int:
+        k = _check_int("n_components", self.n_components, 1)
+        _check_int("n_restarts", self.n_restarts, 1)
+        _check_int("max_iter", self.max_iter, 1)
+        _check_real("alpha", self.alpha, 0.0)
+        if _check_int("block", self.block, 0) == 1:
+            raise ParameterError("block must be 0 (no temporal start) or >= 2 samples, got 1")
+        _check_real("min_weight", self.min_weight, 0.0, 1.0 / k)
+        return k
+
+    def fit(self, X, y=None, groups=None):
+        """Fit to a time-ordered sequence (``groups``: run id per sample, as in
+        :meth:`WindowlessClustering.fit`)."""
+        k = self._check_params()
+        X = validate_data(self, X, dtype=[np.float64, np.float32], ensure_min_samples=2)
+        X = X.astype(np.float64)
+        n, d = X.shape
+        if n < k:
+            raise DataError(f"n_samples={n} must be >= n_components={k}")
+        mask = _pair_mask(n, groups)
+        if not mask.any():
+            raise DataError("no two consecutive samples share a group; J needs within-run pairs")
+        center = X.mean(axis=0)
+        scale = X.std(axis=0)
+        scale = np.where(scale > 0, scale, 1.0)
+        Z = (X - center) / scale
+        if k == 1:
+            self.coef_, self.intercept_, self.n_iter_ = np.zeros((1, d)), np.zeros(1), 0
+            self.labels_ = np.zeros(n, dtype=int)
+            self.objective_ = 0.0
+            return self
+
+        bounds = [(-MAX_WEIGHT, MAX_WEIGHT)] * (d * k + k)
+        rs = check_random_state(self.random_state)
+        seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
+        best = None
+        for r, seed in enumerate(seeds):
+            start = _block_start(Z, mask, k, int(self.block), int(seed), 1e-6) if (
+                self.block and r % 3 == 0) else None
+            if start is not None:
+                mu, U, w = start
+                cov = np.linalg.inv(np.einsum("kaj,kbj->kab", U, U))
+            else:
+                gm = GaussianMixture(
+                    k, covariance_type="full", reg_covar=1e-6, max_iter=50,
+                    init_params=("k-means++", "random_from_data")[r % 2], random_state=int(seed),
+                ).fit(Z)
+                mu, cov, w = gm.means_, gm.covariances_, gm.weights_
+            W0, b0 = _lda_start(mu, cov, np.maximum(w, 1e-3))
+            res = minimize(
+                _penalised_linear, np.concatenate([W0.ravel(), b0]),
+                args=(Z, mask, k, float(self.min_weight), float(self.alpha)), jac=True,
+                method="L-BFGS-B", bounds=bounds, options={"maxiter": int(self.max_iter)},
+            )
+            f = float(res.fun) if np.isfinite(res.fun) else np.inf
+            logger.debug("restart %d: J=%.4g after %d iterations", r, f, res.nit)
+            if best is None or f < best[0]:
+                best = (f, res.x, int(res.nit))
+        _, theta, self.n_iter_ = best
+        W, b = theta[: d * k].reshape(d, k), theta[d * k :]
+        self.coef_ = (W / scale[:, None]).T
+        self.intercept_ = b - (center / scale) @ W
+        P = self._proba(X)
+        self.objective_ = float(_objective_and_grad(P, mask)[0])
+        self.labels_ = np.argmax(P, axis=1)
+        return self
+
+    def _proba(self, X):
+        return _posteriors(X @ self.coef_.T + self.intercept_)
+
+    def predict_proba(self, X) -> np.ndarray:
+        """Posteriors ``softmax(coef_ · x + intercept_)``, shape (n_samples, n_components)."""
+        check_is_fitted(self, "coef_")
+        X = validate_data(self, X, reset=False, dtype=[np.float64, np.float32])
+        return self._proba(X.astype(np.float64))
+
+    def predict(self, X) -> np.ndarray:
+        """The most probable class of every sample."""
+        return np.argmax(self.predict_proba(X), axis=1)
+
+    def fit_predict(self, X, y=None, groups=None) -> np.ndarray:
+        """Fit, then return ``labels_``."""
+        return self.fit(X, groups=groups).labels_
