@@ -26,7 +26,8 @@ __all__ = ["main", "register"]
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "cluster",
-        help="cluster a sequence of windows without labels (windowless, gmm, kmeans, hmm, window)",
+        help="cluster a sequence of windows without labels (windowless, windowless-linear, gmm, "
+        "kmeans, hmm, window)",
     )
     add_data_options(p, window=False)
     p.add_argument(
