@@ -23,7 +23,7 @@ def test_analytic_gradient_matches_finite_differences():
     theta = 0.5 * rng.standard_normal(3 * 3 + 3)
     for min_weight in (0.05, 0.4):  # 0.4 of k=3: the mass penalty is active
 
-        def f(t):
+        def f(t, min_weight=min_weight):
             return _penalised_linear(t, Z, mask, 3, min_weight, 1e-2)[0]
 
         g = _penalised_linear(theta, Z, mask, 3, min_weight, 1e-2)[1]
@@ -86,6 +86,7 @@ def test_agrees_with_the_gaussian_version_on_linearly_separable_states():
     lin = WindowlessLinear(random_state=0).fit_predict(X)
     gau = WindowlessClustering(random_state=0).fit_predict(X)
     assert best_permutation_accuracy(gau, lin) > 0.97
+    assert best_permutation_accuracy(z, lin) > 0.95
 
 
 @pytest.mark.parametrize(
