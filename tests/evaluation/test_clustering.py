@@ -18,7 +18,9 @@ from feeler.evaluation.clustering import (
 )
 from feeler.signals import load_dataset
 
-METHODS = ["windowless", "windowless-linear", "gmm", "kmeans", "hmm", "window"]
+METHODS = [
+    "windowless", "windowless-linear", "windowless-knn", "gmm", "kmeans", "hmm", "window"
+]
 BOREALTC = "tests/data/borealtc-mini"
 
 
@@ -38,7 +40,7 @@ def two_blobs(seed=0):
     return X, z, groups
 
 
-def test_registry_holds_the_six_methods():
+def test_registry_holds_the_seven_methods():
     assert CLUSTERING_METHODS.names() == sorted(METHODS)
 
 

@@ -11,6 +11,7 @@ from feeler.models import (
     RadialDistanceRegressor,
     StationaryNaiveBayes,
     WindowlessClustering,
+    WindowlessKNN,
     WindowlessLinear,
 )
 
@@ -22,6 +23,7 @@ ESTIMATORS = [
     RadialDistanceRegressor(),
     WindowlessClustering(n_restarts=2, max_iter=50),
     WindowlessLinear(n_restarts=2, max_iter=50),
+    WindowlessKNN(n_restarts=2, max_iter=50),
 ]
 
 

@@ -9,6 +9,9 @@ sequences and scores them the same way:
 ``windowless-linear``
     :class:`~feeler.models.WindowlessLinear`: the same objective for linear (multinomial
     logistic) posteriors, as the journal version allows.
+``windowless-knn``
+    :class:`~feeler.models.WindowlessKNN`: the same objective for nearest-prototype
+    posteriors (64 k-means prototypes, 8 neighbours), the journal version's other classifier.
 ``gmm``
     :class:`sklearn.mixture.GaussianMixture`, EM, full covariances, ``n_init=5``.
 ``kmeans``
@@ -63,6 +66,7 @@ from feeler.models.windowless import (
     best_permutation_accuracy,
     switching_sequence,
 )
+from feeler.models.windowless_knn import WindowlessKNN
 from feeler.models.windowless_linear import WindowlessLinear
 from feeler.signals import Dataset, Recording, WindowSet, make_windows
 
@@ -162,6 +166,11 @@ def _windowless(X, k, groups, seed, **params):
 @CLUSTERING_METHODS.register("windowless-linear")
 def _windowless_linear(X, k, groups, seed, **params):
     return WindowlessLinear(k, random_state=seed, **params).fit_predict(X, groups=groups)
+
+
+@CLUSTERING_METHODS.register("windowless-knn")
+def _windowless_knn(X, k, groups, seed, **params):
+    return WindowlessKNN(k, random_state=seed, **params).fit_predict(X, groups=groups)
 
 
 @CLUSTERING_METHODS.register("gmm")

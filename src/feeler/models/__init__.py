@@ -10,6 +10,7 @@ from feeler.models.windowless import (
     switching_sequence,
     windowless_objective,
 )
+from feeler.models.windowless_knn import WindowlessKNN
 from feeler.models.windowless_linear import WindowlessLinear
 
 __all__ = [
@@ -18,6 +19,7 @@ __all__ = [
     "StationaryNaiveBayes",
     "TrainedModel",
     "WindowlessClustering",
+    "WindowlessKNN",
     "WindowlessLinear",
     "best_permutation_accuracy",
     "histogram_log_table",
