@@ -464,7 +464,9 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             "without an impact, the second level with the other terrain) — the rod simulator "
             "alternating the paper's surface pairs (0.5 s windows, paper-8 → PCA 2) and, for a "
             "dataset given with `--data`, its runs interleaved class by class. "
-            "`feeler cluster --data … --method …` runs one cell."
+            "`windowless-linear` and `windowless-knn` train a logistic and a nearest-prototype "
+            "classifier by the same objective. `feeler cluster --data … --method …` runs one "
+            "cell."
         )
         methods = sorted({r["method"] for r in res["clustering"]})
         by = {(r["data"], r["method"]): r for r in res["clustering"]}
