@@ -232,7 +232,79 @@ def _check_real(name, value, low, high=np.inf, *, low_open=False):
     return float(value)
 
 
-class WindowlessClustering(ClusterMixin, BaseEstimator):
+class _WindowlessBase(ClusterMixin, BaseEstimator):
+    """What the windowless estimators share: parameter checks, standardisation, the starts
+    and the restarts. A subclass sets ``_optimise`` arguments and its own posteriors."""
+
+    def _check_params(self) -> int:
+        k = _check_int("n_components", self.n_components, 1)
+        _check_int("n_restarts", self.n_restarts, 1)
+        _check_int("max_iter", self.max_iter, 1)
+        if _check_int("block", self.block, 0) == 1:
+            raise ParameterError("block must be 0 (no temporal start) or >= 2 samples, got 1")
+        _check_real("min_weight", self.min_weight, 0.0, 1.0 / k)
+        return k
+
+    def _prepare(self, X, groups):
+        """Checked parameters and data: ``k``, the standardised ``Z`` and the pair mask."""
+        k = self._check_params()
+        X = validate_data(self, X, dtype=[np.float64, np.float32], ensure_min_samples=2)
+        X = X.astype(np.float64)
+        n = X.shape[0]
+        if n < k:
+            raise DataError(f"n_samples={n} must be >= n_components={k}")
+        mask = _pair_mask(n, groups)
+        if not mask.any():
+            raise DataError("no two consecutive samples share a group; J needs within-run pairs")
+        self._center = X.mean(axis=0)
+        scale = X.std(axis=0)
+        self._scale = np.where(scale > 0, scale, 1.0)
+        return k, (X - self._center) / self._scale, mask
+
+    def _standardise(self, X):
+        check_is_fitted(self, "labels_")
+        X = validate_data(self, X, reset=False, dtype=[np.float64, np.float32])
+        return (X.astype(np.float64) - self._center) / self._scale
+
+    def _starts(self, Z, mask, k, rs, reg=1e-6):
+        """One starting mixture ``(kind, means, precision Cholesky factors, weights)`` per
+        restart: the temporal start on restarts 0, 3, 6, … (when ``block``), EM otherwise."""
+        seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
+        for r, seed in enumerate(seeds):
+            start = _block_start(Z, mask, k, int(self.block), int(seed), reg) if (
+                self.block and r % 3 == 0) else None
+            if start is not None:
+                yield "temporal", *start
+                continue
+            kind = ("k-means++", "random_from_data")[r % 2]
+            gm = GaussianMixture(
+                k, covariance_type="full", reg_covar=reg, init_params=kind, max_iter=50,
+                random_state=int(seed),
+            ).fit(Z)
+            yield kind, gm.means_, gm.precisions_cholesky_.copy(), gm.weights_
+
+    def _optimise(self, fun, starts, args, bounds):
+        """L-BFGS-B from every ``(kind, theta0)``; ``(theta, n_iter)`` of the lowest value."""
+        best = None
+        for r, (kind, theta0) in enumerate(starts):
+            res = minimize(fun, theta0, args=args, jac=True, method="L-BFGS-B", bounds=bounds,
+                           options={"maxiter": int(self.max_iter)})
+            f = float(res.fun) if np.isfinite(res.fun) else np.inf
+            logger.debug("restart %d (%s): J=%.4g after %d iterations", r, kind, f, res.nit)
+            if best is None or f < best[0]:
+                best = (f, res.x, int(res.nit))
+        return best[1], best[2]
+
+    def predict(self, X) -> np.ndarray:
+        """The most probable class of every sample, shape (n_samples,)."""
+        return np.argmax(self.predict_proba(X), axis=1)
+
+    def fit_predict(self, X, y=None, groups=None) -> np.ndarray:
+        """Fit, then return ``labels_``."""
+        return self.fit(X, groups=groups).labels_
+
+
+class WindowlessClustering(_WindowlessBase):
     """Gaussian mixture fitted by the windowless objective over a time-ordered sequence.
 
     Parameters
@@ -320,14 +392,8 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
         self.random_state = random_state
 
     def _check_params(self):
-        k = _check_int("n_components", self.n_components, 1)
-        _check_int("n_restarts", self.n_restarts, 1)
-        _check_int("max_iter", self.max_iter, 1)
         _check_real("reg_covar", self.reg_covar, 0.0, low_open=True)
-        if _check_int("block", self.block, 0) == 1:
-            raise ParameterError("block must be 0 (no temporal start) or >= 2 samples, got 1")
-        _check_real("min_weight", self.min_weight, 0.0, 1.0 / k)
-        return k
+        return super()._check_params()
 
     def fit(self, X, y=None, groups=None):
         """Fit the mixture to a time-ordered sequence.
@@ -344,60 +410,26 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
         -------
         self
         """
-        k = self._check_params()
-        X = validate_data(self, X, dtype=[np.float64, np.float32], ensure_min_samples=2)
-        X = X.astype(np.float64)
-        n, d = X.shape
-        if n < k:
-            raise DataError(f"n_samples={n} must be >= n_components={k}")
-        mask = _pair_mask(n, groups)
-        if not mask.any():
-            raise DataError("no two consecutive samples share a group; J needs within-run pairs")
-        self._center = X.mean(axis=0)
-        scale = X.std(axis=0)
-        self._scale = np.where(scale > 0, scale, 1.0)
-        Z = (X - self._center) / self._scale
-
+        k, Z, mask = self._prepare(X, groups)
         if k == 1:
             return self._fit_single(Z, mask)
+        d = Z.shape[1]
         layout = _Layout(k, d, float(self.min_weight))
         hi = 0.5 * np.log(1.0 / self.reg_covar)
-        bounds = []
-        for _ in range(k * d):
-            bounds.append((None, None))
+        bounds = [(None, None)] * (k * d)
         for _ in range(k):
             bounds += [(-10.0, hi) if dg else (None, None) for dg in layout.diag]
         bounds += [(-20.0, 20.0)] * k
 
-        rs = check_random_state(self.random_state)
-        seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
-        best = None
-        reg = max(self.reg_covar, 1e-6)
-        for r, seed in enumerate(seeds):
-            start = _block_start(Z, mask, k, int(self.block), int(seed), reg) if (
-                self.block and r % 3 == 0) else None
-            kind = "temporal"
-            if start is None:
-                kind = ("k-means++", "random_from_data")[r % 2]
-                gm = GaussianMixture(
-                    k, covariance_type="full", reg_covar=reg, init_params=kind,
-                    max_iter=50, random_state=int(seed),
-                ).fit(Z)
-                start = gm.means_, gm.precisions_cholesky_.copy(), gm.weights_
-            mu0, U0, w0 = start
+        def thetas():
             di = np.arange(d)
-            U0[:, di, di] = np.clip(U0[:, di, di], np.exp(-10.0), np.exp(hi))
-            w0 = np.maximum(w0, self.min_weight + 1e-3)
-            theta0 = layout.pack(mu0, U0, w0 / w0.sum())
-            res = minimize(
-                _penalised, theta0, args=(Z, mask, layout), jac=True, method="L-BFGS-B",
-                bounds=bounds, options={"maxiter": int(self.max_iter)},
-            )
-            f = float(res.fun) if np.isfinite(res.fun) else np.inf
-            logger.debug("restart %d (%s): J=%.4g after %d iterations", r, kind, f, res.nit)
-            if best is None or f < best[0]:
-                best = (f, res.x, int(res.nit))
-        _, theta, n_iter = best
+            rs = check_random_state(self.random_state)
+            for kind, mu0, U0, w0 in self._starts(Z, mask, k, rs, max(self.reg_covar, 1e-6)):
+                U0[:, di, di] = np.clip(U0[:, di, di], np.exp(-10.0), np.exp(hi))
+                w0 = np.maximum(w0, self.min_weight + 1e-3)
+                yield kind, layout.pack(mu0, U0, w0 / w0.sum())
+
+        theta, n_iter = self._optimise(_penalised, thetas(), (Z, mask, layout), bounds)
         self._mu, self._U, self.weights_, _ = layout.unpack(theta)
         return self._finish(Z, mask, n_iter)
 
@@ -424,17 +456,7 @@ class WindowlessClustering(ClusterMixin, BaseEstimator):
 
     def predict_proba(self, X) -> np.ndarray:
         """Posteriors ``p(c_i | x_t, θ)``, shape (n_samples, n_components)."""
-        check_is_fitted(self, "means_")
-        X = validate_data(self, X, reset=False, dtype=[np.float64, np.float32])
-        return self._proba((X.astype(np.float64) - self._center) / self._scale)
-
-    def predict(self, X) -> np.ndarray:
-        """The most probable component of every sample, shape (n_samples,)."""
-        return np.argmax(self.predict_proba(X), axis=1)
-
-    def fit_predict(self, X, y=None, groups=None) -> np.ndarray:
-        """Fit, then return ``labels_``."""
-        return self.fit(X, groups=groups).labels_
+        return self._proba(self._standardise(X))
 
 
 # -- synthetic data and evaluation ------------------------------------------------------------

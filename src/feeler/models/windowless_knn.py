@@ -12,33 +12,22 @@ can tile — no Gaussian or linear boundary is assumed.
 
 from __future__ import annotations
 
-import logging
-
 import numpy as np
 from scipy import sparse
-from scipy.optimize import minimize
-from sklearn.base import BaseEstimator, ClusterMixin
 from sklearn.cluster import KMeans
-from sklearn.mixture import GaussianMixture
 from sklearn.neighbors import NearestNeighbors
 from sklearn.utils import check_random_state
-from sklearn.utils.validation import check_is_fitted, validate_data
 
-from feeler.errors import DataError, ParameterError
 from feeler.models.windowless import (
     MASS_PENALTY,
-    _block_start,
     _check_int,
-    _check_real,
     _log_resp,
     _objective_and_grad,
-    _pair_mask,
     _posteriors,
+    _WindowlessBase,
 )
 
 __all__ = ["WindowlessKNN"]
-
-logger = logging.getLogger(__name__)
 
 #: Bound on the membership logits (a membership never gets below about e⁻⁴⁰ of another).
 MAX_LOGIT = 20.0
@@ -59,7 +48,7 @@ def _penalised_knn(theta, A, mask, k, min_weight):
     return J, (Q * (GQ - (GQ * Q).sum(axis=1, keepdims=True))).ravel()
 
 
-class WindowlessKNN(ClusterMixin, BaseEstimator):
+class WindowlessKNN(_WindowlessBase):
     """A nearest-prototype classifier whose class memberships minimise the windowless ``J``.
 
     Parameters
@@ -126,15 +115,9 @@ class WindowlessKNN(ClusterMixin, BaseEstimator):
         self.random_state = random_state
 
     def _check_params(self) -> int:
-        k = _check_int("n_components", self.n_components, 1)
         _check_int("n_prototypes", self.n_prototypes, 1)
         _check_int("n_neighbors", self.n_neighbors, 1)
-        _check_int("n_restarts", self.n_restarts, 1)
-        _check_int("max_iter", self.max_iter, 1)
-        if _check_int("block", self.block, 0) == 1:
-            raise ParameterError("block must be 0 (no temporal start) or >= 2 samples, got 1")
-        _check_real("min_weight", self.min_weight, 0.0, 1.0 / k)
-        return k
+        return super()._check_params()
 
     def _averaging(self, Z) -> sparse.csr_matrix:
         """``A`` (n, m): 1 / n_neighbors on each sample's nearest prototypes."""
@@ -148,19 +131,7 @@ class WindowlessKNN(ClusterMixin, BaseEstimator):
     def fit(self, X, y=None, groups=None):
         """Fit to a time-ordered sequence (``groups``: run id per sample, as in
         :meth:`WindowlessClustering.fit`)."""
-        k = self._check_params()
-        X = validate_data(self, X, dtype=[np.float64, np.float32], ensure_min_samples=2)
-        X = X.astype(np.float64)
-        n = X.shape[0]
-        if n < k:
-            raise DataError(f"n_samples={n} must be >= n_components={k}")
-        mask = _pair_mask(n, groups)
-        if not mask.any():
-            raise DataError("no two consecutive samples share a group; J needs within-run pairs")
-        self._center = X.mean(axis=0)
-        scale = X.std(axis=0)
-        self._scale = np.where(scale > 0, scale, 1.0)
-        Z = (X - self._center) / self._scale
+        k, Z, mask = self._prepare(X, groups)
         rs = check_random_state(self.random_state)
         m = min(int(self.n_prototypes), len(np.unique(Z, axis=0)))
         protos = KMeans(m, n_init=1, random_state=rs.randint(2**31 - 1)).fit(Z).cluster_centers_
@@ -171,32 +142,17 @@ class WindowlessKNN(ClusterMixin, BaseEstimator):
             self.memberships_, self.n_iter_ = np.ones((m, 1)), 0
             return self._finish(A, mask)
 
-        seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
-        best = None
-        for r, seed in enumerate(seeds):
-            start = _block_start(Z, mask, k, int(self.block), int(seed), 1e-6) if (
-                self.block and r % 3 == 0) else None
-            if start is not None:
-                mu, U, w = start
-            else:
-                gm = GaussianMixture(
-                    k, covariance_type="full", reg_covar=1e-6, max_iter=50,
-                    init_params=("k-means++", "random_from_data")[r % 2], random_state=int(seed),
-                ).fit(Z)
-                mu, U, w = gm.means_, gm.precisions_cholesky_, gm.weights_
-            # Memberships of the prototypes under the starting Gaussians, as logits.
-            L = _log_resp(protos, mu, U, np.maximum(w, 1e-3))[0]
-            a0 = np.clip(L - L.mean(axis=1, keepdims=True), -MAX_LOGIT, MAX_LOGIT)
-            res = minimize(
-                _penalised_knn, a0.ravel(), args=(A, mask, k, float(self.min_weight)), jac=True,
-                method="L-BFGS-B", bounds=[(-MAX_LOGIT, MAX_LOGIT)] * a0.size,
-                options={"maxiter": int(self.max_iter)},
-            )
-            f = float(res.fun) if np.isfinite(res.fun) else np.inf
-            logger.debug("restart %d: J=%.4g after %d iterations", r, f, res.nit)
-            if best is None or f < best[0]:
-                best = (f, res.x, int(res.nit))
-        _, theta, self.n_iter_ = best
+        def thetas():
+            for kind, mu, U, w in self._starts(Z, mask, k, rs):
+                # Memberships of the prototypes under the starting Gaussians, as logits.
+                L = _log_resp(protos, mu, U, np.maximum(w, 1e-3))[0]
+                yield kind, np.clip(L - L.mean(axis=1, keepdims=True), -MAX_LOGIT,
+                                    MAX_LOGIT).ravel()
+
+        theta, self.n_iter_ = self._optimise(
+            _penalised_knn, thetas(), (A, mask, k, float(self.min_weight)),
+            [(-MAX_LOGIT, MAX_LOGIT)] * (m * k),
+        )
         self.memberships_ = _posteriors(theta.reshape(m, k))
         return self._finish(A, mask)
 
@@ -208,15 +164,4 @@ class WindowlessKNN(ClusterMixin, BaseEstimator):
 
     def predict_proba(self, X) -> np.ndarray:
         """Mean membership of each sample's nearest prototypes, shape (n_samples, k)."""
-        check_is_fitted(self, "memberships_")
-        X = validate_data(self, X, reset=False, dtype=[np.float64, np.float32])
-        Z = (X.astype(np.float64) - self._center) / self._scale
-        return self._averaging(Z) @ self.memberships_
-
-    def predict(self, X) -> np.ndarray:
-        """The most probable class of every sample."""
-        return np.argmax(self.predict_proba(X), axis=1)
-
-    def fit_predict(self, X, y=None, groups=None) -> np.ndarray:
-        """Fit, then return ``labels_``."""
-        return self.fit(X, groups=groups).labels_
+        return self._averaging(self._standardise(X)) @ self.memberships_

@@ -11,29 +11,19 @@ and cannot wrap one class around another.
 
 from __future__ import annotations
 
-import logging
-
 import numpy as np
-from scipy.optimize import minimize
-from sklearn.base import BaseEstimator, ClusterMixin
-from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from feeler.errors import DataError, ParameterError
 from feeler.models.windowless import (
     MASS_PENALTY,
-    _block_start,
-    _check_int,
     _check_real,
     _objective_and_grad,
-    _pair_mask,
     _posteriors,
+    _WindowlessBase,
 )
 
 __all__ = ["WindowlessLinear"]
-
-logger = logging.getLogger(__name__)
 
 #: Bound on every weight and bias, in standardised units (keeps posteriors differentiable).
 MAX_WEIGHT = 30.0
@@ -65,7 +55,7 @@ def _penalised_linear(theta, Z, mask, k, min_weight, alpha):
     return J, np.concatenate([gW.ravel(), GL.sum(axis=0)])
 
 
-class WindowlessLinear(ClusterMixin, BaseEstimator):
+class WindowlessLinear(_WindowlessBase):
     """Linear (multinomial logistic) posteriors fitted by the windowless objective.
 
     Parameters
@@ -130,85 +120,41 @@ class WindowlessLinear(ClusterMixin, BaseEstimator):
         self.random_state = random_state
 
     def _check_params(self) -> int:
-        k = _check_int("n_components", self.n_components, 1)
-        _check_int("n_restarts", self.n_restarts, 1)
-        _check_int("max_iter", self.max_iter, 1)
         _check_real("alpha", self.alpha, 0.0)
-        if _check_int("block", self.block, 0) == 1:
-            raise ParameterError("block must be 0 (no temporal start) or >= 2 samples, got 1")
-        _check_real("min_weight", self.min_weight, 0.0, 1.0 / k)
-        return k
+        return super()._check_params()
 
     def fit(self, X, y=None, groups=None):
         """Fit to a time-ordered sequence (``groups``: run id per sample, as in
         :meth:`WindowlessClustering.fit`)."""
-        k = self._check_params()
-        X = validate_data(self, X, dtype=[np.float64, np.float32], ensure_min_samples=2)
-        X = X.astype(np.float64)
-        n, d = X.shape
-        if n < k:
-            raise DataError(f"n_samples={n} must be >= n_components={k}")
-        mask = _pair_mask(n, groups)
-        if not mask.any():
-            raise DataError("no two consecutive samples share a group; J needs within-run pairs")
-        center = X.mean(axis=0)
-        scale = X.std(axis=0)
-        scale = np.where(scale > 0, scale, 1.0)
-        Z = (X - center) / scale
+        k, Z, mask = self._prepare(X, groups)
+        n, d = Z.shape
         if k == 1:
             self.coef_, self.intercept_, self.n_iter_ = np.zeros((1, d)), np.zeros(1), 0
             self.labels_ = np.zeros(n, dtype=int)
             self.objective_ = 0.0
             return self
 
-        bounds = [(-MAX_WEIGHT, MAX_WEIGHT)] * (d * k + k)
-        rs = check_random_state(self.random_state)
-        seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
-        best = None
-        for r, seed in enumerate(seeds):
-            start = _block_start(Z, mask, k, int(self.block), int(seed), 1e-6) if (
-                self.block and r % 3 == 0) else None
-            if start is not None:
-                mu, U, w = start
+        def thetas():
+            rs = check_random_state(self.random_state)
+            for kind, mu, U, w in self._starts(Z, mask, k, rs):
                 cov = np.linalg.inv(np.einsum("kaj,kbj->kab", U, U))
-            else:
-                gm = GaussianMixture(
-                    k, covariance_type="full", reg_covar=1e-6, max_iter=50,
-                    init_params=("k-means++", "random_from_data")[r % 2], random_state=int(seed),
-                ).fit(Z)
-                mu, cov, w = gm.means_, gm.covariances_, gm.weights_
-            W0, b0 = _lda_start(mu, cov, np.maximum(w, 1e-3))
-            res = minimize(
-                _penalised_linear, np.concatenate([W0.ravel(), b0]),
-                args=(Z, mask, k, float(self.min_weight), float(self.alpha)), jac=True,
-                method="L-BFGS-B", bounds=bounds, options={"maxiter": int(self.max_iter)},
-            )
-            f = float(res.fun) if np.isfinite(res.fun) else np.inf
-            logger.debug("restart %d: J=%.4g after %d iterations", r, f, res.nit)
-            if best is None or f < best[0]:
-                best = (f, res.x, int(res.nit))
-        _, theta, self.n_iter_ = best
+                W0, b0 = _lda_start(mu, cov, np.maximum(w, 1e-3))
+                yield kind, np.concatenate([W0.ravel(), b0])
+
+        theta, self.n_iter_ = self._optimise(
+            _penalised_linear, thetas(), (Z, mask, k, float(self.min_weight), float(self.alpha)),
+            [(-MAX_WEIGHT, MAX_WEIGHT)] * (d * k + k),
+        )
         W, b = theta[: d * k].reshape(d, k), theta[d * k :]
-        self.coef_ = (W / scale[:, None]).T
-        self.intercept_ = b - (center / scale) @ W
-        P = self._proba(X)
+        self.coef_ = (W / self._scale[:, None]).T
+        self.intercept_ = b - (self._center / self._scale) @ W
+        P = _posteriors(Z @ W + b)
         self.objective_ = float(_objective_and_grad(P, mask)[0])
         self.labels_ = np.argmax(P, axis=1)
         return self
-
-    def _proba(self, X):
-        return _posteriors(X @ self.coef_.T + self.intercept_)
 
     def predict_proba(self, X) -> np.ndarray:
         """Posteriors ``softmax(coef_ · x + intercept_)``, shape (n_samples, n_components)."""
         check_is_fitted(self, "coef_")
         X = validate_data(self, X, reset=False, dtype=[np.float64, np.float32])
-        return self._proba(X.astype(np.float64))
-
-    def predict(self, X) -> np.ndarray:
-        """The most probable class of every sample."""
-        return np.argmax(self.predict_proba(X), axis=1)
-
-    def fit_predict(self, X, y=None, groups=None) -> np.ndarray:
-        """Fit, then return ``labels_``."""
-        return self.fit(X, groups=groups).labels_
+        return _posteriors(X.astype(np.float64) @ self.coef_.T + self.intercept_)
