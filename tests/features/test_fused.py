@@ -77,3 +77,24 @@ def test_workspace_pickles_empty():
     clone = pickle.loads(pickle.dumps(work))
     assert clone._buffers == {}
     assert clone.array("spec", (3,)).shape == (3,)
+
+
+def test_works_where_numba_cannot_cache(tmp_path):
+    """No usable cache location (here: an unknown locator): compile per process, same numbers."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np\n"
+        "from feeler.features import _fused\n"
+        "x = np.sin(np.arange(400.0))[None, None]\n"
+        "F = _fused.paper8_features(x, low=np.array([-0.9]), step=np.array([0.1]), n_levels=19)\n"
+        "print(repr(float(F[0, 0, 6])))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "NoSuchLocator"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         cwd=tmp_path, timeout=120)
+    assert out.returncode == 0, out.stderr
+    x = np.sin(np.arange(400.0))[None, None]
+    assert float(out.stdout) == pytest.approx(float(paper8.total_variation(x)[0, 0]), rel=1e-12)

@@ -14,6 +14,8 @@ lanes); they agree with the numpy reference to rounding, about ``1e-13`` relativ
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from numba import njit
 
@@ -22,6 +24,19 @@ from feeler.features import paper8
 __all__ = ["Workspace", "paper8_features"]
 
 _FLAGS = {"reassoc", "contract", "nsz"}
+
+logger = logging.getLogger(__name__)
+
+
+def _compiled(fn):
+    """``njit`` with the machine code cached on disk, or per process where nothing is writable
+    (numba then finds no cache location and refuses ``cache=True``: a read-only install and
+    home directory)."""
+    try:
+        return njit(cache=True, nogil=True, fastmath=_FLAGS)(fn)
+    except RuntimeError as exc:
+        logger.info("numba cannot cache %s (%s); compiling it once per process", fn.__name__, exc)
+        return njit(cache=False, nogil=True, fastmath=_FLAGS)(fn)
 
 
 class Workspace:
@@ -61,7 +76,7 @@ class Workspace:
         return buf[:size].view(dtype).reshape(shape)
 
 
-@njit(cache=True, nogil=True, fastmath=_FLAGS)
+@_compiled
 def _time_domain(x, low, inv, n_levels, out):  # pragma: no cover - compiled
     n, n_ch, w = x.shape
     top = float(n_levels)
@@ -104,7 +119,7 @@ def _time_domain(x, low, inv, n_levels, out):  # pragma: no cover - compiled
             o[6] = tv
 
 
-@njit(cache=True, nogil=True, fastmath=_FLAGS)
+@_compiled
 def _upper_abs_sum(spec, start, scale, out):  # pragma: no cover - compiled
     n, n_ch, n_bins = spec.shape
     for i in range(n):
