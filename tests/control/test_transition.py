@@ -151,3 +151,14 @@ def test_gmm_method_runs_and_progress_ticks():
     res = run_transition_trials(cfg, progress=ticks.append)
     assert ticks == [1, 1]
     assert res["method"] == "gmm" and res["config"]["method"] == "gmm"
+
+
+@pytest.mark.parametrize("method", ["windowless-linear", "windowless-knn"])
+def test_variants_of_the_objective_learn_the_separable_pair(method):
+    cfg = TransitionConfig(pair=("computer_room", "carpet"), train_s=10, n_trials=1,
+                           method=method, seed=1)
+    (trial,) = run_transition_trials(cfg)["trials"]
+    train = np.asarray(trial["train_labels"])
+    half = len(train) // 2
+    # The two surfaces of the training drive get different labels (100 % separable per window).
+    assert np.bincount(train[:half - 3]).argmax() != np.bincount(train[half + 3:]).argmax()

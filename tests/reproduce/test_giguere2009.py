@@ -106,7 +106,7 @@ def test_table2_has_three_pairs_for_both_models(tiny_report):
         ("untiled_linoleum", "tiled_linoleum"),
         ("computer_room", "carpet"),
     }
-    assert {r["method"] for r in rows} == {"windowless", "gmm"}
+    assert {r["method"] for r in rows} == {"windowless", "windowless-linear", "gmm"}
     for r in rows:
         assert r["successes"] + r["failures"] == r["n_trials"] == 1
     assert "Table II" in (out / "report.md").read_text()

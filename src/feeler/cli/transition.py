@@ -40,7 +40,8 @@ def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.
                    help="training drive, s (the crossing is at S/2)")
     t.add_argument("--trials", type=int, default=20, help="trials (default 20)")
     t.add_argument("--method", choices=METHODS, default="windowless",
-                   help="two-Gaussian model: windowless objective or EM (default windowless)")
+                   help="two-class model: the windowless objective for two Gaussians, logistic or "
+                   "nearest-prototype posteriors, or EM for two Gaussians (default windowless)")
     t.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     t.add_argument("--window-s", type=float, default=defaults.window_s,
                    help=f"window, s (default {defaults.window_s:g})")

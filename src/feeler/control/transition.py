@@ -42,7 +42,7 @@ from sklearn.preprocessing import StandardScaler
 
 from feeler.errors import ParameterError
 from feeler.features import FeatureExtractor
-from feeler.models.windowless import WindowlessClustering
+from feeler.models import WindowlessClustering, WindowlessKNN, WindowlessLinear
 from feeler.signals.windows import frame
 from feeler.sim.drives import rod_surfaces, straight_drive
 
@@ -50,6 +50,7 @@ __all__ = [
     "METHODS",
     "OUTCOMES",
     "PAPER_TABLE2",
+    "TABLE2_METHODS",
     "TransitionConfig",
     "classify_outcome",
     "detect_transition",
@@ -58,7 +59,10 @@ __all__ = [
     "table2",
 ]
 
-METHODS = ("windowless", "gmm")
+#: Two-class models the robot can learn with: the windowless objective (Gaussian mixture,
+#: logistic or nearest-prototype posteriors) or EM; the report's Table II runs three of them.
+METHODS = ("windowless", "windowless-linear", "windowless-knn", "gmm")
+TABLE2_METHODS = ("windowless", "windowless-linear", "gmm")
 OUTCOMES = ("success", "early_false", "missed")
 
 #: The paper's Table II: pair -> training time (s), successes, trials.
@@ -105,8 +109,9 @@ class TransitionConfig:
     window_s, hop_s : float
         Window length and hop, s; windows must fit ``min_consistent`` times in the return
         stretch of B (``train_s / 2``).
-    method : {"windowless", "gmm"}
-        Two-Gaussian model: the windowless objective or sklearn's EM.
+    method : {"windowless", "windowless-linear", "windowless-knn", "gmm"}
+        Two-class model: the windowless objective (two Gaussians; logistic; nearest
+        prototypes) or sklearn's EM for two Gaussians.
     n_trials : int
     seed : int
         Root seed; trial ``i`` uses child ``i`` of ``np.random.default_rng(seed).spawn``.
@@ -255,8 +260,10 @@ def _windows(x: np.ndarray, start: int, stop: int, n_win: int, n_hop: int) -> np
 
 
 def _fit_model(Z: np.ndarray, method: str, n_restarts: int, seed: int):
-    if method == "windowless":
-        return WindowlessClustering(n_components=2, n_restarts=n_restarts, random_state=seed).fit(Z)
+    windowless = {"windowless": WindowlessClustering, "windowless-linear": WindowlessLinear,
+                  "windowless-knn": WindowlessKNN}
+    if method in windowless:
+        return windowless[method](n_components=2, n_restarts=n_restarts, random_state=seed).fit(Z)
     return GaussianMixture(
         n_components=2, covariance_type="full", n_init=n_restarts, random_state=seed
     ).fit(Z)
@@ -365,7 +372,7 @@ def table2(
     *,
     n_trials: int = 20,
     seed: int = 0,
-    methods: tuple[str, ...] = METHODS,
+    methods: tuple[str, ...] = TABLE2_METHODS,
     progress: Callable[[int], Any] | None = None,
     **overrides: Any,
 ) -> list[dict[str, Any]]:

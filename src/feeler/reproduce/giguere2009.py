@@ -23,8 +23,7 @@ from typing import Any
 import numpy as np
 
 from feeler import __version__, viz
-from feeler.control.transition import METHODS as TABLE2_METHODS
-from feeler.control.transition import table2
+from feeler.control.transition import TABLE2_METHODS, table2
 from feeler.errors import DataError, ParameterError
 from feeler.evaluation import evaluate, pca_sweep
 from feeler.features import kurtosis, skewness
@@ -488,7 +487,8 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         rep.paragraph(
             "The robot drives straight at 0.15 m/s over two surfaces for the training time "
             "(crossing half-way), keeps 2 principal components of the paper-8 features, fits two "
-            "Gaussians without labels, turns 180° and stops when it detects the transition "
+            "Gaussians without labels (`windowless-linear`: a logistic separator by the same "
+            "objective; `gmm`: EM), turns 180° and stops when it detects the transition "
             "(success: just past it, after at least ten consistent classifications). "
             f"{cfg.table2_trials} trials per row (the paper: 20); "
             "`feeler sim transition --pair A,B --train-s S --trials 20` runs one row."
