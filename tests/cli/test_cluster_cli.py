@@ -96,8 +96,8 @@ def test_clustering_table_rows(monkeypatch):
     monkeypatch.setattr(clustering, "rod_switching_data",
                         lambda **kw: switching_data(seed=1, n_samples=200))
     rows = clustering.clustering_table(quick=True)
-    methods = ["gmm", "hmm", "kmeans", "window", "windowless", "windowless-knn",
-               "windowless-linear"]
+    methods = ["gmm", "hmm", "kmeans", "window", "windowless", "windowless-hmm",
+               "windowless-knn", "windowless-linear"]
     data = ("synthetic-switching", "synthetic-textured", "rod-terrazzo,tiled_linoleum")
     assert [(r["data"], r["method"]) for r in rows] == [(d, m) for d in data for m in methods]
     assert all(0.0 <= r["accuracy"] <= 1.0 and r["seconds"] > 0 for r in rows)

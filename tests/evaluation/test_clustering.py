@@ -16,10 +16,12 @@ from feeler.evaluation.clustering import (
     switching_data,
     window_features,
 )
+from feeler.models import best_permutation_accuracy
 from feeler.signals import load_dataset
 
 METHODS = [
-    "windowless", "windowless-linear", "windowless-knn", "gmm", "kmeans", "hmm", "window"
+    "windowless", "windowless-linear", "windowless-knn", "windowless-hmm", "gmm", "kmeans", "hmm",
+    "window",
 ]
 BOREALTC = "tests/data/borealtc-mini"
 
@@ -40,7 +42,7 @@ def two_blobs(seed=0):
     return X, z, groups
 
 
-def test_registry_holds_the_seven_methods():
+def test_registry_holds_the_eight_methods():
     assert CLUSTERING_METHODS.names() == sorted(METHODS)
 
 
@@ -192,3 +194,42 @@ def test_windowless_beats_em_and_the_hmm_on_a_textured_terrain(seed):
 def test_unknown_synthetic_preset():
     with pytest.raises(ParameterError, match="synthetic-textured"):
         switching_data(preset="synthetic-nope")
+
+
+def test_windowless_start_keeps_the_hmm_on_the_terrains():
+    """windowless-hmm: the HMM's context on Gaussian switching, the windowless basin on texture."""
+    methods = ["windowless", "windowless-hmm", "hmm"]
+    X, z, g = switching_data(seed=0, preset="synthetic-textured")
+    tex = {r["method"]: r["accuracy"]
+           for r in compare_methods(X, z, methods=methods, groups=g, seed=0)}
+    assert tex["windowless-hmm"] > tex["windowless"] + 0.03
+    assert tex["windowless-hmm"] > tex["hmm"] + 0.1
+    X, z, g = switching_data(seed=0, preset="synthetic-switching")
+    gau = {r["method"]: r["accuracy"]
+           for r in compare_methods(X, z, methods=methods, groups=g, seed=0)}
+    assert gau["windowless-hmm"] > gau["windowless"] + 0.05
+    assert gau["windowless-hmm"] >= gau["hmm"] - 0.01
+
+
+def test_windowless_hmm_counts_no_switch_across_runs(monkeypatch):
+    """The starting transition matrix comes from switches within runs only."""
+    from hmmlearn.hmm import GaussianHMM
+
+    from feeler.evaluation import clustering as mod
+
+    seen = {}
+    real_fit = GaussianHMM.fit
+
+    def spy(self, X, lengths=None):
+        seen["transmat"] = self.transmat_.copy()
+        seen["lengths"] = list(lengths)
+        return real_fit(self, X, lengths)
+
+    monkeypatch.setattr(GaussianHMM, "fit", spy)
+    X = np.r_[np.zeros((50, 2)), np.full((50, 2), 10.0)] + np.random.default_rng(0).normal(
+        size=(100, 2))
+    labels = np.repeat([0, 1], 50)  # one class per run: no switch inside a run
+    out = mod._hmm_from_labels(X, labels, 2, np.array([50, 50]), 0, {})
+    assert seen["lengths"] == [50, 50]
+    assert seen["transmat"][0, 0] == pytest.approx(1 - 1e-3)  # the floor: no switch seen
+    assert best_permutation_accuracy(labels, out) == 1.0

@@ -116,7 +116,8 @@ def test_clustering_table_covers_every_method(tiny_report):
     out, res, _ = tiny_report
     methods = {r["method"] for r in res["clustering"]}
     assert methods == {
-        "gmm", "hmm", "kmeans", "window", "windowless", "windowless-knn", "windowless-linear"
+        "gmm", "hmm", "kmeans", "window", "windowless", "windowless-hmm", "windowless-knn",
+        "windowless-linear",
     }
     assert all(0.0 <= r["accuracy"] <= 1.0 for r in res["clustering"])
     assert "windowless method and competitors" in (out / "report.md").read_text()

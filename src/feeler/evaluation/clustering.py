@@ -21,6 +21,12 @@ sequences and scores them the same way:
     given by ``groups`` are separate sequences (``lengths``), so no transition crosses a run.
     EM starts ``n_init=5`` times (as many as the windowless restarts; seeds spawned from
     ``seed``) and the best log-likelihood is kept: one start often stalls in a poor optimum.
+``windowless-hmm``
+    feeler's combination: the windowless method finds the states (the partition the sequence
+    stays in); a Gaussian HMM started at them — each class's mean and covariance, a sticky
+    transition matrix with the labels' switch rate — is refined by Baum–Welch and decodes
+    every sample with its neighbours (Viterbi). The windowless start keeps EM in the basin
+    of the terrains where the likelihood alone would split kinds of sample.
 ``window``
     The window-based method, as we read the journal version's comparison: cut each run into
     consecutive non-overlapping windows of ``window`` samples (default 10), describe every
@@ -214,6 +220,48 @@ def _hmm(X, k, groups, seed, *, n_init: int = 5, **params):
             "or more samples"
         )
     return best[1].predict(X, lengths)
+
+
+def _hmm_from_labels(X, labels, k, lengths, seed, params):
+    """A Gaussian HMM started at the classes of ``labels``: their means and covariances, a
+    sticky transition matrix with the labels' switch rate, then Baum–Welch."""
+    from hmmlearn.hmm import GaussianHMM
+
+    d = X.shape[1]
+    pooled = np.atleast_2d(np.cov(X, rowvar=False)) + 1e-6 * np.eye(d)
+    means, covs = np.empty((k, d)), np.empty((k, d, d))
+    for c in range(k):
+        Xc = X[labels == c]
+        means[c] = Xc.mean(axis=0) if len(Xc) else X.mean(axis=0)
+        covs[c] = (np.atleast_2d(np.cov(Xc, rowvar=False)) + 1e-6 * np.eye(d)
+                   if len(Xc) > d else pooled)
+    cuts = np.cumsum(lengths)[:-1]
+    pairs = np.ones(len(labels) - 1, dtype=bool)
+    pairs[cuts - 1] = False  # no switch counted across runs
+    eps = float(np.clip(np.mean(labels[1:][pairs] != labels[:-1][pairs]) if pairs.any() else 0.1,
+                        1e-3, 0.5))
+    params.setdefault("n_iter", 100)
+    params.setdefault("tol", 1e-3)
+    params.setdefault("min_covar", 1e-3)
+    hmm = GaussianHMM(k, covariance_type="full", init_params="", random_state=seed, **params)
+    hmm.startprob_ = np.full(k, 1.0 / k)
+    hmm.transmat_ = np.full((k, k), eps / max(k - 1, 1))
+    np.fill_diagonal(hmm.transmat_, 1.0 - eps if k > 1 else 1.0)
+    hmm.means_, hmm.covars_ = means, covs
+    hmm.fit(X, lengths)
+    return hmm.predict(X, lengths)
+
+
+@CLUSTERING_METHODS.register("windowless-hmm")
+def _windowless_hmm(X, k, groups, seed, *, windowless: dict | None = None, **params):
+    labels = WindowlessClustering(k, random_state=seed, **(windowless or {})).fit_predict(
+        X, groups=groups)
+    try:
+        return _hmm_from_labels(X, labels, k, run_lengths(groups, X.shape[0]), seed, params)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        logger.warning("windowless-hmm: Baum-Welch failed (%s); keeping the windowless labels",
+                       exc)
+        return labels
 
 
 @CLUSTERING_METHODS.register("window")
