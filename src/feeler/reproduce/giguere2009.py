@@ -464,8 +464,9 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             "alternating the paper's surface pairs (0.5 s windows, paper-8 → PCA 2) and, for a "
             "dataset given with `--data`, its runs interleaved class by class. "
             "`windowless-linear` and `windowless-knn` train a logistic and a nearest-prototype "
-            "classifier by the same objective. `feeler cluster --data … --method …` runs one "
-            "cell."
+            "classifier by the same objective; `windowless-hmm` starts a Gaussian HMM at the "
+            "windowless states and refines it by Baum–Welch. `feeler cluster --data … --method …` "
+            "runs one cell."
         )
         methods = sorted({r["method"] for r in res["clustering"]})
         by = {(r["data"], r["method"]): r for r in res["clustering"]}
@@ -480,7 +481,8 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             "which also decodes each sample with its neighbours, is best. On "
             "`synthetic-textured` the likelihood (EM, HMM) prefers the split into kinds of "
             "sample, and only the windowless objective, which asks for the states the sequence "
-            "stays in, finds the terrains."
+            "stays in, finds the terrains. The HMM started at the windowless states has both "
+            "strengths."
         )
     if "table2" in res:
         rep.heading("Table II — unsupervised learning, then detecting the transition")
