@@ -26,7 +26,7 @@ __all__ = ["main", "register"]
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "cluster",
-        help="cluster a sequence of windows without labels (windowless[-linear|-knn], gmm, "
+        help="cluster a sequence of windows without labels (windowless[-linear|-knn|-hmm], gmm, "
         "kmeans, hmm, window)",
     )
     add_data_options(p, window=False)
