@@ -121,12 +121,7 @@ class WindowlessKNN(_WindowlessBase):
 
     def _averaging(self, Z) -> sparse.csr_matrix:
         """``A`` (n, m): 1 / n_neighbors on each sample's nearest prototypes."""
-        idx = self._nn.kneighbors(Z, return_distance=False)
-        n, kk = idx.shape
-        return sparse.csr_matrix(
-            (np.full(n * kk, 1.0 / kk), idx.ravel(), np.arange(0, n * kk + 1, kk)),
-            shape=(n, self._nn.n_samples_fit_),
-        )
+        return self._nn.kneighbors_graph(Z, mode="connectivity") / self._nn.n_neighbors
 
     def fit(self, X, y=None, groups=None):
         """Fit to a time-ordered sequence (``groups``: run id per sample, as in
