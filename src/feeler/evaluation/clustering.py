@@ -191,6 +191,10 @@ def _kmeans(X, k, groups, seed, **params):
     return KMeans(k, random_state=seed, **params).fit_predict(X)
 
 
+#: Baum–Welch settings of both HMM methods (hmmlearn keywords; a method's params override them).
+HMM_DEFAULTS = {"n_iter": 100, "tol": 1e-3, "min_covar": 1e-3}
+
+
 @CLUSTERING_METHODS.register("hmm")
 def _hmm(X, k, groups, seed, *, n_init: int = 5, **params):
     from hmmlearn.hmm import GaussianHMM
@@ -198,9 +202,7 @@ def _hmm(X, k, groups, seed, *, n_init: int = 5, **params):
     if isinstance(n_init, bool) or not isinstance(n_init, int | np.integer) or n_init < 1:
         raise ParameterError(f"n_init must be an integer >= 1, got {n_init!r}")
     lengths = run_lengths(groups, X.shape[0])
-    params.setdefault("n_iter", 100)
-    params.setdefault("tol", 1e-3)
-    params.setdefault("min_covar", 1e-3)
+    params = {**HMM_DEFAULTS, **params}
     best = None
     seeds = np.random.SeedSequence(seed).generate_state(int(n_init))
     for s in seeds:
@@ -240,10 +242,8 @@ def _hmm_from_labels(X, labels, k, lengths, seed, params):
     pairs[cuts - 1] = False  # no switch counted across runs
     eps = float(np.clip(np.mean(labels[1:][pairs] != labels[:-1][pairs]) if pairs.any() else 0.1,
                         1e-3, 0.5))
-    params.setdefault("n_iter", 100)
-    params.setdefault("tol", 1e-3)
-    params.setdefault("min_covar", 1e-3)
-    hmm = GaussianHMM(k, covariance_type="full", init_params="", random_state=seed, **params)
+    hmm = GaussianHMM(k, covariance_type="full", init_params="", random_state=seed,
+                      **{**HMM_DEFAULTS, **params})
     hmm.startprob_ = np.full(k, 1.0 / k)
     hmm.transmat_ = np.full((k, k), eps / max(k - 1, 1))
     np.fill_diagonal(hmm.transmat_, 1.0 - eps if k > 1 else 1.0)
