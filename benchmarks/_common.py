@@ -12,6 +12,7 @@ directory.
   ``--quick``;
 - :func:`utc_now` -- the report's ``date_utc`` stamp;
 - :func:`write_results` -- ``<stem>.md`` and ``<stem>.json`` in one directory.
+- :func:`publish` -- the end of every benchmark: stamp, render, print, write.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import logging
 import os
 import platform
 import shlex
+import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -160,3 +162,25 @@ def write_results(
     js.write_text(json.dumps(report, indent=2, default=json_default) + "\n", encoding="utf-8")
     logger.info("wrote %s and %s", md, js)
     return md, js
+
+
+def publish(
+    report: dict,
+    render: Callable[[dict], str],
+    *,
+    stem: str,
+    out: Path | None,
+    load_start: float | None,
+    t0: float,
+    json_default: Callable[[object], object] | None = None,
+) -> str:
+    """Stamp ``report`` with the load before the run and the wall time since ``t0``
+    (``time.perf_counter``), render it, print it and, when ``out`` is given, write it with
+    :func:`write_results`. Returns the markdown."""
+    report["machine"]["load_average_1min_start"] = load_start
+    report["settings"]["wall_time_s"] = round(time.perf_counter() - t0, 1)
+    text = render(report)
+    print(text)
+    if out is not None:
+        write_results(out, stem, text, report, json_default=json_default)
+    return text

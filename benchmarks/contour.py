@@ -256,14 +256,10 @@ def main(argv: list[str] | None = None) -> int:
         "machine": _common.machine_info(),
         "variants": variants,
     }
-    report["machine"]["load_average_1min_start"] = load_start
-    report["settings"]["wall_time_s"] = time.perf_counter() - t0
-    text = render_markdown(report)
-    print(text)
+    _common.publish(report, render_markdown, stem="contour", out=out, load_start=load_start,
+                    t0=t0, json_default=float)
     if args.profile:
         print(profile_feeler(setup, loops, args.seed), file=sys.stderr)
-    if out is not None:
-        _common.write_results(out, "contour", text, report, json_default=float)
     return 0 if variants["feeler"]["realtime_factor"] >= TARGET_REALTIME else 1
 
 

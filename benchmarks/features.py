@@ -612,12 +612,8 @@ def main(argv: list[str] | None = None) -> int:
         "machine": _common.machine_info(extra_versions(), threadpools=True),
         "cases": results,
     }
-    report["machine"]["load_average_1min_start"] = load_start
-    report["settings"]["wall_time_s"] = round(time.perf_counter() - t0, 1)
-    text = render_markdown(report)
-    print(text)
-    if out is not None:
-        _common.write_results(out, "features", text, report)
+    _common.publish(report, render_markdown, stem="features", out=out, load_start=load_start,
+                    t0=t0)
     if not all(c["target_met"] for c in results):
         logger.warning(
             "target missed: feeler batched is not %.0fx faster than tsfresh for every length",

@@ -227,12 +227,8 @@ def main(argv: list[str] | None = None) -> int:
         },
         "results": results,
     }
-    report["machine"]["load_average_1min_start"] = load_start
-    report["settings"]["wall_time_s"] = round(time.perf_counter() - t0, 1)
-    text = render_markdown(report)
-    print(text)
-    if out is not None:
-        _common.write_results(out, "naive_bayes", text, report)
+    _common.publish(report, render_markdown, stem="naive_bayes", out=out, load_start=load_start,
+                    t0=t0)
     if not results["target_met"]:
         logger.warning("target missed: one naive Bayes window takes >= %.0f µs", TARGET_US)
         return 1
