@@ -1,10 +1,9 @@
 """The compiled paper-8 sweep against the numpy reference definitions."""
 
-import pickle
-
 import numpy as np
 import pytest
 
+from feeler.errors import DataError
 from feeler.features import _fused, paper8
 
 
@@ -55,28 +54,12 @@ def test_levels_clip_at_both_ends():
     assert F[0, 0, 5] == 10.0
 
 
-def test_empty_batch_and_reused_workspace():
-    work = _fused.Workspace()
-    empty = _fused.paper8_features(
-        np.empty((0, 2, 50)), low=np.zeros(2), step=np.ones(2), n_levels=4, work=work
-    )
+def test_empty_batch_and_empty_windows():
+    empty = _fused.paper8_features(np.empty((0, 2, 50)), low=np.zeros(2), step=np.ones(2),
+                                   n_levels=4)
     assert empty.shape == (0, 2, 8)
-    rng = np.random.default_rng(1)
-    big, small = rng.normal(size=(5, 1, 300)), rng.normal(size=(2, 1, 300))
-    args = dict(low=np.array([-1.0]), step=np.array([0.1]), n_levels=20, work=work)
-    first = _fused.paper8_features(big, **args)
-    second = _fused.paper8_features(small, **args)  # a smaller block in the same memory
-    np.testing.assert_array_equal(second, _fused.paper8_features(small, low=args["low"],
-                                                                 step=args["step"], n_levels=20))
-    np.testing.assert_array_equal(first, _fused.paper8_features(big, **args))
-
-
-def test_workspace_pickles_empty():
-    work = _fused.Workspace()
-    work.array("spec", (1000,))
-    clone = pickle.loads(pickle.dumps(work))
-    assert clone._buffers == {}
-    assert clone.array("spec", (3,)).shape == (3,)
+    with pytest.raises(DataError, match="at least one sample"):
+        _fused.paper8_features(np.empty((3, 1, 0)), low=np.zeros(1), step=np.ones(1), n_levels=4)
 
 
 def test_works_where_numba_cannot_cache(tmp_path):

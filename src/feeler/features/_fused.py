@@ -19,9 +19,10 @@ import logging
 import numpy as np
 from numba import njit
 
+from feeler.errors import DataError
 from feeler.features import paper8
 
-__all__ = ["Workspace", "paper8_features"]
+__all__ = ["paper8_features"]
 
 _FLAGS = {"reassoc", "contract", "nsz"}
 
@@ -37,43 +38,6 @@ def _compiled(fn):
     except RuntimeError as exc:
         logger.info("numba cannot cache %s (%s); compiling it once per process", fn.__name__, exc)
         return njit(cache=False, nogil=True, fastmath=_FLAGS)(fn)
-
-
-class Workspace:
-    """Scratch arrays reused from one call to the next.
-
-    The spectrum of a block of long windows is a megabyte or more; allocating it afresh for
-    every block costs page faults that take longer than the arithmetic. Pass one
-    ``Workspace`` to successive calls (as :class:`feeler.features.FeatureExtractor` does for
-    the blocks of one ``transform``) and it is allocated once. Not thread-safe: give each
-    thread its own. Pickling drops the contents.
-
-    Examples
-    --------
-    >>> work = Workspace()
-    >>> a = work.array("spec", (2, 3))
-    >>> bool(np.shares_memory(a, work.array("spec", (3, 2))))
-    True
-    """
-
-    def __init__(self) -> None:
-        self._buffers: dict[str, np.ndarray] = {}
-
-    def __getstate__(self) -> dict:
-        return {}
-
-    def __setstate__(self, state: dict) -> None:
-        self._buffers = {}
-
-    def array(self, name: str, shape: tuple[int, ...], dtype=np.float64) -> np.ndarray:
-        """An uninitialised C-contiguous array of ``shape`` and ``dtype``, the same memory
-        on every call with that ``name`` (grown when a larger one is asked for)."""
-        dtype = np.dtype(dtype)
-        size = int(np.prod(shape)) * dtype.itemsize
-        buf = self._buffers.get(name)
-        if buf is None or buf.size < size:
-            buf = self._buffers[name] = np.empty(max(size, 1), dtype=np.uint8)
-        return buf[:size].view(dtype).reshape(shape)
 
 
 @_compiled
@@ -133,8 +97,7 @@ def _upper_abs_sum(spec, start, scale, out):  # pragma: no cover - compiled
 
 
 def paper8_features(
-    x: np.ndarray, *, low: np.ndarray, step: np.ndarray, n_levels: int,
-    work: Workspace | None = None,
+    x: np.ndarray, *, low: np.ndarray, step: np.ndarray, n_levels: int
 ) -> np.ndarray:
     """The eight features of every window and channel, ``(n_windows, n_channels, 8)``.
 
@@ -145,8 +108,6 @@ def paper8_features(
         Uniform crossing levels ``low + j * step``, ``j = 0 … n_levels-1``, per channel (as
         :func:`feeler.features.paper8.uniform_crossings`).
     n_levels : int
-    work : Workspace, optional
-        Where the spectrum goes, reused between calls.
 
     Examples
     --------
@@ -157,6 +118,8 @@ def paper8_features(
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     n, n_ch, w = x.shape
+    if w == 0:  # the compiled loops read sample 0 and do not check bounds
+        raise DataError(f"windows must hold at least one sample, got shape {x.shape}")
     out = np.empty((n, n_ch, 8))
     if n == 0:
         return out
@@ -168,10 +131,7 @@ def paper8_features(
     out[..., 2], out[..., 3], out[..., 4] = paper8.standardise(*np.moveaxis(raw[..., :5], -1, 0))
     out[..., 5], out[..., 6] = raw[..., 5], raw[..., 6]
     n_bins = w // 2 + 1
-    spec = np.empty((n, n_ch, n_bins), complex) if work is None else work.array(
-        "spec", (n, n_ch, n_bins), complex
-    )
-    np.fft.rfft(x, axis=-1, out=spec)
+    spec = np.fft.rfft(x, axis=-1)
     upper = np.empty((n, n_ch))
     _upper_abs_sum(spec, n_bins // 2, 1.0 / w, upper)
     out[..., 7] = upper

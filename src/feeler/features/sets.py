@@ -14,7 +14,7 @@ A feature set maps windows ``(n_windows, n_channels, n_samples)`` plus the state
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,12 +32,9 @@ class FitState:
     ----------
     thresholds : ndarray, shape (n_channels, n_thresholds)
         Crossing levels per channel (feature 6 of the paper), uniformly spaced.
-    work : Workspace
-        Scratch arrays a feature set may reuse across the blocks of one ``transform``.
     """
 
     thresholds: np.ndarray
-    work: _fused.Workspace = field(default_factory=_fused.Workspace, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -87,7 +84,7 @@ def _uniform_levels(state: FitState) -> tuple[np.ndarray, np.ndarray, int]:
 def _paper8(x: np.ndarray, state: FitState) -> np.ndarray:
     """The eight features of Giguère & Dudek (ICRA 2009)."""
     low, step, n = _uniform_levels(state)
-    return _fused.paper8_features(x, low=low, step=step, n_levels=n, work=state.work)
+    return _fused.paper8_features(x, low=low, step=step, n_levels=n)
 
 
 N_BANDS = 8
