@@ -295,6 +295,12 @@ class _WindowlessBase(ClusterMixin, BaseEstimator):
                 best = (f, res.x, int(res.nit))
         return best[1], best[2]
 
+    def _record(self, P, mask):
+        """``objective_`` and ``labels_`` from the training posteriors ``P``."""
+        self.objective_ = float(_objective_and_grad(P, mask)[0])
+        self.labels_ = np.argmax(P, axis=1)
+        return self
+
     def predict(self, X) -> np.ndarray:
         """The most probable class of every sample, shape (n_samples,)."""
         return np.argmax(self.predict_proba(X), axis=1)
@@ -446,10 +452,7 @@ class WindowlessClustering(_WindowlessBase):
         self.means_ = mu * self._scale + self._center
         cov = np.linalg.inv(np.einsum("kaj,kbj->kab", U, U))
         self.covariances_ = cov * np.outer(self._scale, self._scale)[None]
-        P = self._proba(Z)
-        self.objective_ = float(_objective_and_grad(P, mask)[0])
-        self.labels_ = np.argmax(P, axis=1)
-        return self
+        return self._record(self._proba(Z), mask)
 
     def _proba(self, Z):
         return _posteriors(_log_resp(Z, self._mu, self._U, self.weights_)[0])

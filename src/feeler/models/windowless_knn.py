@@ -135,7 +135,7 @@ class WindowlessKNN(_WindowlessBase):
         A = self._averaging(Z)
         if k == 1:
             self.memberships_, self.n_iter_ = np.ones((m, 1)), 0
-            return self._finish(A, mask)
+            return self._record(A @ self.memberships_, mask)
 
         def thetas():
             for kind, mu, U, w in self._starts(Z, mask, k, rs):
@@ -149,13 +149,7 @@ class WindowlessKNN(_WindowlessBase):
             [(-MAX_LOGIT, MAX_LOGIT)] * (m * k),
         )
         self.memberships_ = _posteriors(theta.reshape(m, k))
-        return self._finish(A, mask)
-
-    def _finish(self, A, mask):
-        P = A @ self.memberships_
-        self.objective_ = float(_objective_and_grad(P, mask)[0])
-        self.labels_ = np.argmax(P, axis=1)
-        return self
+        return self._record(A @ self.memberships_, mask)
 
     def predict_proba(self, X) -> np.ndarray:
         """Mean membership of each sample's nearest prototypes, shape (n_samples, k)."""

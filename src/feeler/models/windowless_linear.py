@@ -127,12 +127,7 @@ class WindowlessLinear(_WindowlessBase):
         """Fit to a time-ordered sequence (``groups``: run id per sample, as in
         :meth:`WindowlessClustering.fit`)."""
         k, Z, mask = self._prepare(X, groups)
-        n, d = Z.shape
-        if k == 1:
-            self.coef_, self.intercept_, self.n_iter_ = np.zeros((1, d)), np.zeros(1), 0
-            self.labels_ = np.zeros(n, dtype=int)
-            self.objective_ = 0.0
-            return self
+        d = Z.shape[1]
 
         def thetas():
             rs = check_random_state(self.random_state)
@@ -141,17 +136,18 @@ class WindowlessLinear(_WindowlessBase):
                 W0, b0 = _lda_start(mu, cov, np.maximum(w, 1e-3))
                 yield kind, np.concatenate([W0.ravel(), b0])
 
-        theta, self.n_iter_ = self._optimise(
-            _penalised_linear, thetas(), (Z, mask, k, float(self.min_weight), float(self.alpha)),
-            [(-MAX_WEIGHT, MAX_WEIGHT)] * (d * k + k),
-        )
+        if k == 1:  # one class: zero weights, constant posterior
+            theta, self.n_iter_ = np.zeros(d + 1), 0
+        else:
+            theta, self.n_iter_ = self._optimise(
+                _penalised_linear, thetas(),
+                (Z, mask, k, float(self.min_weight), float(self.alpha)),
+                [(-MAX_WEIGHT, MAX_WEIGHT)] * (d * k + k),
+            )
         W, b = theta[: d * k].reshape(d, k), theta[d * k :]
         self.coef_ = (W / self._scale[:, None]).T
         self.intercept_ = b - (self._center / self._scale) @ W
-        P = _posteriors(Z @ W + b)
-        self.objective_ = float(_objective_and_grad(P, mask)[0])
-        self.labels_ = np.argmax(P, axis=1)
-        return self
+        return self._record(_posteriors(Z @ W + b), mask)
 
     def predict_proba(self, X) -> np.ndarray:
         """Posteriors ``softmax(coef_ · x + intercept_)``, shape (n_samples, n_components)."""
