@@ -155,20 +155,33 @@ def _posteriors(L):
     return E / E.sum(axis=1, keepdims=True)
 
 
+def _guarded_objective(P, mask, min_weight):
+    """``J`` plus the mass guard, and its gradient w.r.t. the posteriors ``P`` (n, k).
+
+    A mean posterior mass below ``min_weight`` costs ``MASS_PENALTY · n · Σ short²`` with
+    ``short = (min_weight − mass)₊ / min_weight`` (a quadratic hinge in relative units).
+    """
+    n = P.shape[0]
+    J, G = _objective_and_grad(P, mask)
+    unit = max(min_weight, 1e-3)
+    short = np.clip(min_weight - P.mean(axis=0), 0, None) / unit
+    J += MASS_PENALTY * n * float((short**2).sum())
+    return J, G - (2 * MASS_PENALTY * short / unit)[None, :]
+
+
+def _softmax_backward(S, G):
+    """Gradient through a row softmax: ``dJ/dL = S ⊙ (G − Σ_c G S)`` for ``S = softmax(L)``."""
+    return S * (G - (G * S).sum(axis=1, keepdims=True))
+
+
 def _penalised(theta, X, mask, layout: _Layout):
     """Penalised windowless objective and its gradient w.r.t. θ."""
     mu, U, w, s = layout.unpack(theta)
-    n, k = X.shape[0], layout.k
+    k = layout.k
     L, diff, y = _log_resp(X, mu, U, w)
     P = _posteriors(L)
-    J, G = _objective_and_grad(P, mask)
-    # Mean posterior mass below min_weight is penalised (quadratic hinge, relative units).
-    mass = P.mean(axis=0)
-    short = np.clip(layout.min_weight - mass, 0, None) / max(layout.min_weight, 1e-3)
-    J += MASS_PENALTY * n * float((short**2).sum())
-    G = G - (2 * MASS_PENALTY * n * short / max(layout.min_weight, 1e-3) / n)[None, :]
-    # Through the softmax of the posteriors: dJ/dL = P ⊙ (G − Σ_c G P).
-    GL = P * (G - (G * P).sum(axis=1, keepdims=True))
+    J, G = _guarded_objective(P, mask, layout.min_weight)
+    GL = _softmax_backward(P, G)
     g_mu = np.einsum("nk,nkj,kaj->ka", GL, y, U)
     g_U = -np.einsum("nk,nka,nkj->kaj", GL, diff, y)
     g_tri = g_U[:, layout.iu[0], layout.iu[1]]

@@ -19,11 +19,11 @@ from sklearn.neighbors import NearestNeighbors
 from sklearn.utils import check_random_state
 
 from feeler.models.windowless import (
-    MASS_PENALTY,
     _check_int,
+    _guarded_objective,
     _log_resp,
-    _objective_and_grad,
     _posteriors,
+    _softmax_backward,
     _WindowlessBase,
 )
 
@@ -35,17 +35,10 @@ MAX_LOGIT = 20.0
 
 def _penalised_knn(theta, A, mask, k, min_weight):
     """Penalised ``J`` of ``P = A softmax(a)`` and its gradient w.r.t. the logits ``a``."""
-    n = A.shape[0]
     Q = _posteriors(theta.reshape(-1, k))
     P = A @ Q
-    J, G = _objective_and_grad(P, mask)
-    mass = P.mean(axis=0)
-    unit = max(min_weight, 1e-3)
-    short = np.clip(min_weight - mass, 0, None) / unit
-    J += MASS_PENALTY * n * float((short**2).sum())
-    G = G - (2 * MASS_PENALTY * short / unit)[None, :]
-    GQ = A.T @ G  # dJ/dQ, (m, k)
-    return J, (Q * (GQ - (GQ * Q).sum(axis=1, keepdims=True))).ravel()
+    J, G = _guarded_objective(P, mask, min_weight)
+    return J, _softmax_backward(Q, A.T @ G).ravel()  # A.T @ G = dJ/dQ, (m, k)
 
 
 class WindowlessKNN(_WindowlessBase):

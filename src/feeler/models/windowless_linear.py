@@ -16,10 +16,10 @@ from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from feeler.models.windowless import (
-    MASS_PENALTY,
     _check_real,
-    _objective_and_grad,
+    _guarded_objective,
     _posteriors,
+    _softmax_backward,
     _WindowlessBase,
 )
 
@@ -43,14 +43,9 @@ def _penalised_linear(theta, Z, mask, k, min_weight, alpha):
     n, d = Z.shape
     W, b = theta[: d * k].reshape(d, k), theta[d * k :]
     P = _posteriors(Z @ W + b)
-    J, G = _objective_and_grad(P, mask)
-    mass = P.mean(axis=0)
-    unit = max(min_weight, 1e-3)
-    short = np.clip(min_weight - mass, 0, None) / unit
-    J += MASS_PENALTY * n * float((short**2).sum())
-    G = G - (2 * MASS_PENALTY * short / unit)[None, :]
+    J, G = _guarded_objective(P, mask, min_weight)
     J += alpha * n * float((W**2).sum())
-    GL = P * (G - (G * P).sum(axis=1, keepdims=True))
+    GL = _softmax_backward(P, G)
     gW = Z.T @ GL + 2 * alpha * n * W
     return J, np.concatenate([gW.ravel(), GL.sum(axis=0)])
 
