@@ -219,6 +219,12 @@ def test_block_parameter():
                               rng=np.random.default_rng(0))
     with pytest.raises(ParameterError, match="block"):
         WindowlessClustering(block=1).fit(X)
-    a = WindowlessClustering(block=0, random_state=0).fit(X)  # EM starts only
-    b = WindowlessClustering(block=20, random_state=0).fit(X)
-    assert a.objective_ > 0 and b.objective_ > 0
+    # One restart each on a textured terrain: the EM start stays in the likelihood's basin (the
+    # kinds of sample), the temporal start reaches the terrains.
+    X, z = switching_sequence(n_samples=2000, mean_stay=20, separation=2.0, noise=1.0,
+                              texture=8.0, rng=np.random.default_rng(2))
+    em = WindowlessClustering(n_restarts=1, block=0, random_state=0).fit(X)
+    temporal = WindowlessClustering(n_restarts=1, block=10, random_state=0).fit(X)
+    assert best_permutation_accuracy(z, em.labels_) < 0.8
+    assert best_permutation_accuracy(z, temporal.labels_) > 0.85
+    assert temporal.objective_ < em.objective_  # the lower J is the right answer here
