@@ -9,6 +9,7 @@ import pytest
 
 from feeler.cli import cluster
 from feeler.errors import ParameterError
+from feeler.evaluation import CLUSTERING_METHODS
 from feeler.reproduce import clustering
 
 BOREALTC = "tests/data/borealtc-mini"
@@ -114,3 +115,20 @@ def test_repeats_average_over_seeds(tmp_path):
     assert len(set(accs)) > 1  # new sequences, not one sequence three times
     with pytest.raises(ParameterError, match="--repeats"):
         run(["--data", "synthetic-switching", "--method", "kmeans", "--repeats", "0"])
+
+
+def test_clustering_table_adds_a_given_dataset(monkeypatch):
+    from feeler.evaluation import switching_data
+    from feeler.signals import load_dataset
+
+    monkeypatch.setattr(clustering, "switching_data",
+                        lambda seed, preset, **kw: switching_data(seed=seed, preset=preset,
+                                                                  n_samples=200))
+    monkeypatch.setattr(clustering, "rod_switching_data",
+                        lambda **kw: switching_data(seed=1, n_samples=200))
+    ds = load_dataset(BOREALTC)
+    rows = clustering.clustering_table(quick=True, dataset=ds, dataset_window_s=1.7,
+                                       dataset_classes=["ICE", "SNOW", "ASPHALT"])
+    data_rows = [r for r in rows if r["data"] == "data-ICE,SNOW,ASPHALT"]
+    assert len(data_rows) == len(CLUSTERING_METHODS) and all(r["k"] == 3 for r in data_rows)
+    assert all(r["k"] == 2 for r in rows if r not in data_rows)

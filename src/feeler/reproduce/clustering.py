@@ -22,7 +22,7 @@ from feeler.evaluation.clustering import (
     recording_switching_data,
     switching_data,
 )
-from feeler.signals import Dataset, load_dataset
+from feeler.signals import Dataset
 from feeler.synth import synth_rod_sequence
 
 __all__ = ["ROD_PAIRS", "clustering_table", "rod_switching_data"]
@@ -69,9 +69,6 @@ def clustering_table(
     dataset: Dataset | None = None,
     dataset_window_s: float = 1.0,
     dataset_classes: Sequence[str] | None = None,
-    borealtc: str | None = None,
-    borealtc_classes: Sequence[str] = ("ICE", "SNOW"),
-    borealtc_window_s: float = 0.5,
 ) -> list[dict[str, Any]]:
     """All methods × the synthetic switching sets, the rod sets (and a recorded dataset).
 
@@ -80,8 +77,8 @@ def clustering_table(
     simulator over each pair of :data:`ROD_PAIRS` (24 stretches of 0.5 + Exp(3.5) s, 0.5 s
     windows, paper-8 → standardise → PCA 2). ``dataset`` (any :class:`~feeler.signals.Dataset`)
     adds its runs of ``dataset_classes`` (default all) interleaved class by class
-    (``dataset_window_s`` windows, paper-8 → PCA 2, groups = runs, k = number of classes);
-    ``borealtc`` (a path) does the same for ``borealtc_classes`` of BorealTC. ``quick`` uses
+    (``dataset_window_s`` windows, paper-8 → PCA 2, groups = runs, k = number of classes),
+    for example ``load_dataset("…/borealtc")``. ``quick`` uses
     500 synthetic samples, the first rod pair with 10 stretches and 2 windowless restarts. Rows
     are :func:`~feeler.evaluation.compare_methods` dicts plus ``data``.
     """
@@ -95,20 +92,15 @@ def clustering_table(
         sets["rod-" + ",".join(pair)] = rod_switching_data(
             surfaces=pair, seed=seed, n_stretches=10 if quick else 24
         )
-    recorded = []
+    ks = dict.fromkeys(sets, 2)
     if dataset is not None:
         classes = list(dataset_classes or dataset.classes)
-        recorded.append((dataset, classes, dataset_window_s, "data-"))
-    if borealtc is not None:
-        recorded.append((load_dataset(borealtc), list(borealtc_classes), borealtc_window_s,
-                         "borealtc-"))
-    for ds, classes, window_s, prefix in recorded:
-        X, z, g = dataset_switching_data(ds, classes=classes, window_s=window_s)
-        sets[prefix + ",".join(classes)] = (X, z, g, len(classes))
+        name = "data-" + ",".join(classes)
+        sets[name] = dataset_switching_data(dataset, classes=classes, window_s=dataset_window_s)
+        ks[name] = len(classes)
     rows = []
-    for name, item in sets.items():
-        X, z, g = item[:3]
-        k = item[3] if len(item) > 3 else 2
-        for row in compare_methods(X, z, methods=methods, k=k, groups=g, seed=seed, params=params):
+    for name, (X, z, g) in sets.items():
+        for row in compare_methods(X, z, methods=methods, k=ks[name], groups=g, seed=seed,
+                                   params=params):
             rows.append({"data": name, **row})
     return rows
