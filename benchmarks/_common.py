@@ -105,6 +105,7 @@ def machine_lines(machine: dict, load_note: str = "") -> list[str]:
     """
     m = machine
     lines = [
+        f"- feeler commit: {m.get('git_commit', 'not recorded')}",
         f"- platform: {m['platform']}, Python {m['python']}",
         f"- CPU: {m['cpu']}; {m['cores_logical']} logical cores, {m['cores_usable']} usable",
         f"- 1-minute load average: {m['load_average_1min_start']} before the run, "
@@ -177,7 +178,10 @@ def publish(
     """Stamp ``report`` with the load before the run and the wall time since ``t0``
     (``time.perf_counter``), render it, print it and, when ``out`` is given, write it with
     :func:`write_results`. Returns the markdown."""
+    from feeler.experiments.record import git_commit
+
     report["machine"]["load_average_1min_start"] = load_start
+    report["machine"]["git_commit"] = git_commit()
     report["settings"]["wall_time_s"] = round(time.perf_counter() - t0, 1)
     text = render(report)
     print(text)

@@ -76,10 +76,11 @@ def _ring_writer(q, go, slots, paced):
         time.sleep(0.5)
 
 
-def _ring_reader(name, out, slots, poll_s):
+def _ring_reader(name, ready, out, slots, poll_s):
     from feeler.runtime.ring import RingReader
 
     r = RingReader(name, start="oldest", stale_s=30.0)
+    ready.put(True)  # attached: the writer may start (and may finish before we read)
     got, lat = 0, []
     while got + r.lost_samples < slots:
         ch = r.read_new()
@@ -96,15 +97,17 @@ def _ring_reader(name, out, slots, poll_s):
 
 def ring_run(slots: int, paced: bool) -> dict:
     ctx = mp.get_context("fork")
-    q, out, go = ctx.Queue(), ctx.Queue(), ctx.Event()
+    q, ready, out, go = ctx.Queue(), ctx.Queue(), ctx.Queue(), ctx.Event()
     w = ctx.Process(target=_ring_writer, args=(q, go, slots, paced))
     w.start()
     name = q.get(timeout=30)
-    readers = [ctx.Process(target=_ring_reader, args=(name, out, slots, 2e-4 if paced else 0))
+    readers = [ctx.Process(target=_ring_reader,
+                           args=(name, ready, out, slots, 2e-4 if paced else 0))
                for _ in range(2)]
     for p in readers:
         p.start()
-    time.sleep(0.3)
+    for _ in readers:  # on a loaded machine a child's imports can outlast a fast writer
+        ready.get(timeout=60)
     go.set()
     t0 = q.get(timeout=30)
     res = [out.get(timeout=120) for _ in readers]

@@ -49,7 +49,8 @@ def git_commit(root: str | os.PathLike[str] | None = None) -> str:
     """The commit of the checkout feeler runs from: ``<sha>``, ``<sha>-dirty`` or ``unknown``.
 
     ``-dirty`` marks a work tree with uncommitted changes to tracked files other than the
-    records in ``docs/results/`` (which ``feeler results`` rewrites as it goes); ``unknown``
+    records in ``docs/results/`` (which ``feeler results`` rewrites as it goes) and
+    ``benchmarks/results/`` (which the benchmarks rewrite); ``unknown``
     is returned outside a git checkout (an installed wheel) or where git is missing.
     """
     where = Path(root) if root is not None else _ROOT
@@ -60,7 +61,7 @@ def git_commit(root: str | os.PathLike[str] | None = None) -> str:
         ).stdout.strip()
         dirty = subprocess.run(
             ["git", "-C", str(where), "status", "--porcelain", "--untracked-files=no", "--",
-             ".", ":(exclude)docs/results"],
+             ".", ":(exclude)docs/results", ":(exclude)benchmarks/results"],
             capture_output=True, text=True, timeout=10, check=True,
         ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
