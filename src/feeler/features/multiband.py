@@ -50,7 +50,8 @@ def _periodogram(x: np.ndarray) -> np.ndarray:
     n = x.shape[-1]
     w = np.hanning(n) if n > 2 else np.ones(n)
     d = x - x.mean(axis=-1, keepdims=True)
-    return np.abs(np.fft.rfft(d * w, axis=-1)) ** 2 / max(float(np.sum(w * w)), _EPS)
+    F = np.fft.rfft(d * w, axis=-1)
+    return (F.real**2 + F.imag**2) / max(float(np.sum(w * w)), _EPS)
 
 
 def _log_edges(n_bins: int, n_bands: int) -> np.ndarray:
@@ -76,9 +77,12 @@ def log_band_powers(x: np.ndarray, *, n_bands: int = N_LOG_BANDS) -> np.ndarray:
         (very short windows) repeats the last band's power.
     """
     check_int("n_bands", n_bands, low=1)
-    P = _periodogram(x)
+    return _band_powers(_periodogram(x), n_bands)
+
+
+def _band_powers(P: np.ndarray, n_bands: int) -> np.ndarray:
     e = _log_edges(P.shape[-1], n_bands)
-    out = np.empty((*x.shape[:-1], n_bands))
+    out = np.empty((*P.shape[:-1], n_bands))
     for b in range(n_bands):
         lo, hi = e[b], e[b + 1]
         if lo >= hi:
@@ -95,7 +99,11 @@ def spectral_shape(x: np.ndarray) -> np.ndarray:
     -------
     ndarray, shape (..., 4)
     """
-    P = _periodogram(x)[..., 1:]
+    return _shape(_periodogram(x))
+
+
+def _shape(P: np.ndarray) -> np.ndarray:
+    P = P[..., 1:]
     n = max(P.shape[-1], 1)
     f = np.arange(1, P.shape[-1] + 1) / n
     tot = P.sum(axis=-1) + _EPS
@@ -105,6 +113,21 @@ def spectral_shape(x: np.ndarray) -> np.ndarray:
     flat = logp.mean(axis=-1) - np.log(P.mean(axis=-1) + _EPS)
     roll = (np.cumsum(P, axis=-1) < 0.85 * tot[..., None]).sum(axis=-1) / n
     return np.stack([c, bw, flat, roll], axis=-1)
+
+
+def _quantiles(x: np.ndarray) -> np.ndarray:
+    """``np.quantile(x, _QUANTILES, axis=-1)`` (its default "linear" method), quantiles last.
+
+    One sort of each (short) window and a fixed interpolation: several times faster than
+    ``np.quantile``'s partitions when there are many short windows.
+    """
+    n = x.shape[-1]
+    xs = np.sort(x, axis=-1)
+    pos = (n - 1) * np.asarray(_QUANTILES)
+    lo = np.floor(pos).astype(int)
+    hi = np.minimum(lo + 1, n - 1)
+    frac = pos - lo
+    return xs[..., lo] * (1.0 - frac) + xs[..., hi] * frac
 
 
 def robust_time_stats(x: np.ndarray) -> np.ndarray:
@@ -118,18 +141,21 @@ def robust_time_stats(x: np.ndarray) -> np.ndarray:
         absolute difference over the std; the fraction of samples where ``x`` crosses its mean.
     """
     m = x.mean(axis=-1)
-    s = x.std(axis=-1)
+    c = x - m[..., None]
+    c2 = c * c
+    s = np.sqrt(c2.mean(axis=-1))
     sd = s + _EPS
-    z = (x - m[..., None]) / sd[..., None]
-    q = np.moveaxis(np.quantile(x, _QUANTILES, axis=-1), 0, -1)
+    z = c * (1.0 / sd)[..., None]
+    z2 = z * z  # powers by products: z**3, z**4 take a slow general pow
+    q = _quantiles(x)
     d = np.diff(x, axis=-1) if x.shape[-1] > 1 else np.zeros_like(x)
     zc = (np.diff(np.signbit(z), axis=-1) != 0).mean(axis=-1) if x.shape[-1] > 1 else 0 * m
     return np.concatenate(
         [
             m[..., None],
             np.log(sd)[..., None],
-            (z**3).mean(axis=-1)[..., None],
-            np.log((z**4).mean(axis=-1) + _EPS)[..., None],
+            (z2 * z).mean(axis=-1)[..., None],
+            np.log((z2 * z2).mean(axis=-1) + _EPS)[..., None],
             (q - m[..., None]) / sd[..., None],
             np.log(d.std(axis=-1) + _EPS)[..., None],
             (np.log(np.abs(d).mean(axis=-1) + _EPS) - np.log(sd))[..., None],
@@ -142,7 +168,9 @@ def robust_time_stats(x: np.ndarray) -> np.ndarray:
 @feature_set("multiband", names=MULTIBAND_NAMES)
 def multiband(x: np.ndarray, state: FitState | None = None) -> np.ndarray:
     """Log-spaced band powers, spectral shape and robust time statistics per channel."""
-    return np.concatenate([log_band_powers(x), spectral_shape(x), robust_time_stats(x)], axis=-1)
+    P = _periodogram(x)  # shared by the band powers and the spectral shape
+    return np.concatenate([_band_powers(P, N_LOG_BANDS), _shape(P), robust_time_stats(x)],
+                          axis=-1)
 
 
 _TRIPLES = {"gyro_norm": ("wx", "wy", "wz"), "accel_norm": ("ax", "ay", "az")}
