@@ -2,7 +2,9 @@
 
 :func:`distance_experiment` fits the paper's line and feeler's beam-mechanics model per whisker
 on the paper's training protocol and scores both on held-out contacts; :func:`run` is the same
-as a config → record experiment (``feeler whisker distance``).
+as a config → record experiment (``feeler whisker distance``). :func:`contact_sets` and
+:func:`score_model` are its two halves (:mod:`feeler.experiments.distance_laws` trains on one
+whisker law and tests on another).
 """
 
 from __future__ import annotations
@@ -19,27 +21,111 @@ from feeler.experiments.record import ExperimentRecord, provenance
 from feeler.models import RadialDistanceRegressor, tip_or_shaft
 from feeler.models.radial import peak_deflection
 from feeler.synth import draw_whisker, synth_contact_set
-from feeler.synth.whisker import TRAINING_DISTANCES_MM
+from feeler.synth.whisker import TRAINING_DISTANCES_MM, WHISKER_LAWS
 
-__all__ = ["PAPER_STD_ERROR_MM", "DistanceConfig", "distance_experiment", "run"]
+__all__ = [
+    "PAPER_STD_ERROR_MM",
+    "TEST_DISTANCES_MM",
+    "DistanceConfig",
+    "contact_sets",
+    "distance_experiment",
+    "run",
+    "score_model",
+]
 
 #: The paper's standard errors of the radial distance, mm (per whisker and combined).
 PAPER_STD_ERROR_MM = MappingProxyType(
     {"1": 5.68, "2": 2.78, "3": 1.82, "4": 4.37, "combined": 4.98})
+#: Held-out contact distances: 80–140 mm, 5 mm apart (the 60 mm range tested).
+TEST_DISTANCES_MM = tuple(float(d) for d in range(80, 141, 5))
+
+
+def contact_sets(
+    *,
+    n_whiskers: int = 4,
+    seed: int = 0,
+    test_distances_mm: Sequence[float] = TEST_DISTANCES_MM,
+    test_repeats: int = 3,
+    whisker_law: str = "cantilever",
+    sweep_rad: float = 0.05,
+) -> dict[str, np.ndarray]:
+    """The training and held-out contacts of the distance experiment, as peak deflections.
+
+    The whiskers and every random draw depend on ``seed`` only, not on ``whisker_law``: two
+    laws give the same whiskers, positions, sweeps and noise.
+
+    Returns
+    -------
+    dict
+        ``f_train, r_train, whisker_train`` (n_train,) and ``f_test, r_test, whisker_test``
+        (n_test,): peak deflections (full scale), true distances (mm), whisker index.
+    """
+    check_int("n_whiskers", n_whiskers, low=1)
+    check_choice("whisker_law", whisker_law, WHISKER_LAWS)
+    g_w, g_train, g_test = np.random.default_rng(seed).spawn(3)
+    whiskers = [draw_whisker(g) for g in g_w.spawn(n_whiskers)]
+    kw = {"law": whisker_law, "sweep_rad": sweep_rad}
+    Xtr, rtr, wtr = synth_contact_set(rng=g_train, whiskers=whiskers, repeats=5, **kw)
+    Xte, rte, wte = synth_contact_set(
+        rng=g_test, whiskers=whiskers, distances_mm=test_distances_mm, repeats=test_repeats,
+        **kw,
+    )
+    return {"f_train": peak_deflection(Xtr), "r_train": rtr, "whisker_train": wtr,
+            "f_test": peak_deflection(Xte), "r_test": rte, "whisker_test": wte}
+
+
+def score_model(model: str, train: dict, test: dict, *, n_whiskers: int,
+                tip_zone_mm: float = 20.0) -> dict[str, Any]:
+    """Fit ``model`` per whisker (and once to all) on ``train``; score it on ``test``.
+
+    ``train`` and ``test`` are :func:`contact_sets` results (``test`` may come from another
+    whisker law). Returns ``std_error_mm``, ``train_std_error_mm``, ``tip_shaft_accuracy``
+    (see :func:`distance_experiment`), ``mae_mm`` (mean ``|r̂ - r|`` of the per-whisker fits),
+    ``combined_mae_mm`` (of the one fit to all whiskers), ``pred`` and ``curves`` on
+    ``f_grid`` when ``train`` holds one.
+    """
+    ftr, rtr, wtr = train["f_train"], train["r_train"], train["whisker_train"]
+    fte, rte, wte = test["f_test"], test["r_test"], test["whisker_test"]
+    se, train_se, curves = {}, {}, []
+    pred = np.empty_like(rte)
+    for k in range(n_whiskers):
+        m = RadialDistanceRegressor(model).fit(ftr[wtr == k, None], rtr[wtr == k])
+        pred[wte == k] = m.predict(fte[wte == k, None])
+        se[str(k + 1)] = float(np.sqrt(np.mean((pred[wte == k] - rte[wte == k]) ** 2)))
+        train_se[str(k + 1)] = m.std_error_
+        if "f_grid" in train:
+            curves.append(m.predict(train["f_grid"][:, None]))
+    one = RadialDistanceRegressor(model).fit(ftr[:, None], rtr)
+    pred_one = one.predict(fte[:, None])
+    se["combined"] = float(np.sqrt(np.mean((pred_one - rte) ** 2)))
+    se["pooled"] = float(np.sqrt(np.mean((pred - rte) ** 2)))
+    train_se["combined"] = one.std_error_
+    true_tip = tip_or_shaft(rte, tip_zone_mm=tip_zone_mm)
+    tip_acc = float(np.mean(tip_or_shaft(pred, tip_zone_mm=tip_zone_mm) == true_tip))
+    return {
+        "std_error_mm": se, "train_std_error_mm": train_se, "tip_shaft_accuracy": tip_acc,
+        "mae_mm": float(np.mean(np.abs(pred - rte))),
+        "combined_mae_mm": float(np.mean(np.abs(pred_one - rte))),
+        "pred": pred, "curves": curves,
+    }
 
 
 def distance_experiment(
     *,
     n_whiskers: int = 4,
     seed: int = 0,
-    test_distances_mm: Sequence[float] = tuple(float(d) for d in range(80, 141, 5)),
+    test_distances_mm: Sequence[float] = TEST_DISTANCES_MM,
     test_repeats: int = 3,
     tip_zone_mm: float = 20.0,
+    whisker_law: str = "cantilever",
+    sweep_rad: float = 0.05,
 ) -> dict[str, Any]:
     """Fit the line and the mechanics model per whisker; score them on held-out contacts.
 
     Training follows CrunchBot §3.1: 5 contacts at each of 90, 100, …, 140 mm per whisker.
-    Held-out contacts of the same whiskers are drawn anew at ``test_distances_mm``.
+    Held-out contacts of the same whiskers are drawn anew at ``test_distances_mm``. The
+    contacts follow ``whisker_law`` (:data:`~feeler.synth.whisker.WHISKER_LAWS`), each whisk
+    sweeping about ``sweep_rad`` past first contact.
 
     Returns
     -------
@@ -51,62 +137,50 @@ def distance_experiment(
         per-whisker fits; ``"train_std_error_mm"`` the residual standard errors of the fits;
         ``"tip_shaft_accuracy"``. ``fig5``: peak deflections, distances and fitted curves.
     """
-    check_int("n_whiskers", n_whiskers, low=1)
-    g_w, g_train, g_test = np.random.default_rng(seed).spawn(3)
-    whiskers = [draw_whisker(g) for g in g_w.spawn(n_whiskers)]
-    Xtr, rtr, wtr = synth_contact_set(rng=g_train, whiskers=whiskers, repeats=5)
-    Xte, rte, wte = synth_contact_set(
-        rng=g_test, whiskers=whiskers, distances_mm=test_distances_mm, repeats=test_repeats
-    )
-    ftr, fte = peak_deflection(Xtr), peak_deflection(Xte)
-    true_tip = tip_or_shaft(rte, tip_zone_mm=tip_zone_mm)
+    data = contact_sets(n_whiskers=n_whiskers, seed=seed, test_distances_mm=test_distances_mm,
+                        test_repeats=test_repeats, whisker_law=whisker_law,
+                        sweep_rad=sweep_rad)
+    ftr, fte = data["f_train"], data["f_test"]
     out: dict[str, Any] = {
         "n_whiskers": n_whiskers, "seed": seed,
         "training_distances_mm": list(TRAINING_DISTANCES_MM),
         "test_distances_mm": [float(d) for d in test_distances_mm],
-        "n_train": int(rtr.size), "n_test": int(rte.size), "models": {},
+        "n_train": int(data["r_train"].size), "n_test": int(data["r_test"].size),
+        "whisker_law": whisker_law, "models": {},
     }
     f_grid = np.linspace(0.9 * min(ftr.min(), fte.min()), 1.05 * max(ftr.max(), fte.max()), 100)
     curves: dict[str, list] = {}
     for model in ("line", "mechanics"):
-        se, train_se = {}, {}
-        pred = np.empty_like(rte)
-        curves[model] = []
-        for k in range(n_whiskers):
-            m = RadialDistanceRegressor(model).fit(ftr[wtr == k, None], rtr[wtr == k])
-            pred[wte == k] = m.predict(fte[wte == k, None])
-            se[str(k + 1)] = float(np.sqrt(np.mean((pred[wte == k] - rte[wte == k]) ** 2)))
-            train_se[str(k + 1)] = m.std_error_
-            curves[model].append(m.predict(f_grid[:, None]))
-        one = RadialDistanceRegressor(model).fit(ftr[:, None], rtr)
-        se["combined"] = float(np.sqrt(np.mean((one.predict(fte[:, None]) - rte) ** 2)))
-        se["pooled"] = float(np.sqrt(np.mean((pred - rte) ** 2)))
-        train_se["combined"] = one.std_error_
-        tip_acc = float(np.mean(tip_or_shaft(pred, tip_zone_mm=tip_zone_mm) == true_tip))
-        out["models"][model] = {
-            "std_error_mm": se, "train_std_error_mm": train_se, "tip_shaft_accuracy": tip_acc,
-        }
+        s = score_model(model, {**data, "f_grid": f_grid}, data, n_whiskers=n_whiskers,
+                        tip_zone_mm=tip_zone_mm)
+        curves[model] = s["curves"]
+        out["models"][model] = {k: s[k] for k in
+                                ("std_error_mm", "train_std_error_mm", "tip_shaft_accuracy")}
     out["fig5"] = {
-        "f1_train": ftr, "r_train": rtr, "whisker_train": wtr, "f_grid": f_grid,
-        "curves": curves, "f1_test": fte, "r_test": rte, "whisker_test": wte,
+        "f1_train": ftr, "r_train": data["r_train"], "whisker_train": data["whisker_train"],
+        "f_grid": f_grid, "curves": curves, "f1_test": fte, "r_test": data["r_test"],
+        "whisker_test": data["whisker_test"],
     }
     return out
 
 
-
-
 @dataclass(frozen=True)
 class DistanceConfig:
-    """``feeler whisker distance``: ``n_whiskers`` object whiskers, one ``model`` reported."""
+    """``feeler whisker distance``: ``n_whiskers`` object whiskers, one ``model`` reported.
+
+    ``whisker_law`` makes the contacts (``cantilever`` or ``elastica``).
+    """
 
     n_whiskers: int = 4
     seed: int = 0
     model: str = "line"
+    whisker_law: str = "cantilever"
 
     def __post_init__(self) -> None:
         check_int("n_whiskers", self.n_whiskers, low=1)
         check_int("seed", self.seed, low=0)
         check_choice("model", self.model, ("line", "mechanics"))
+        check_choice("whisker_law", self.whisker_law, WHISKER_LAWS)
 
 
 def run(config: DistanceConfig, *, command: str | None = None,
@@ -115,9 +189,10 @@ def run(config: DistanceConfig, *, command: str | None = None,
 
     ``numbers``: ``model``, ``std_error_mm`` (per whisker and ``combined``, mm), ``combined``,
     ``train_std_error_mm``, ``tip_shaft_accuracy`` (a fraction), ``n_whiskers``, ``n_train``,
-    ``n_test``, ``seed``, ``paper_std_error_mm``.
+    ``n_test``, ``seed``, ``whisker_law``, ``paper_std_error_mm``.
     """
-    res = distance_experiment(n_whiskers=config.n_whiskers, seed=config.seed)
+    res = distance_experiment(n_whiskers=config.n_whiskers, seed=config.seed,
+                              whisker_law=config.whisker_law)
     m = res["models"][config.model]
     numbers = {
         "model": config.model,
@@ -129,6 +204,7 @@ def run(config: DistanceConfig, *, command: str | None = None,
         "n_train": res["n_train"],
         "n_test": res["n_test"],
         "seed": config.seed,
+        "whisker_law": config.whisker_law,
         "paper_std_error_mm": dict(PAPER_STD_ERROR_MM),
     }
     return ExperimentRecord(

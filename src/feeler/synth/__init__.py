@@ -18,9 +18,10 @@ surfaces, a single-axis accelerometer at its tip sampled at 4 kHz with 8 bits. M
     Time-ordered feature sequences that switch between terrain states (clustering).
 ``surrogates``
     :func:`phase_randomize` for the paper's Fig. 3 argument.
-``whisker``, ``whisker_presets``
+``whisker``, ``whisker_presets``, ``whisker_elastica``
     CrunchBot's whiskers (TAROS 2011): floor brushing over :data:`WHISKER_TEXTURES` and
-    body-whisk object contacts from a tapered cantilever.
+    body-whisk object contacts from a tapered cantilever or a large-deflection elastica
+    (:data:`WHISKER_LAWS`).
 """
 
 from feeler.synth.datasets import (
@@ -51,6 +52,7 @@ from feeler.synth.sequences import (
 )
 from feeler.synth.surrogates import phase_randomize
 from feeler.synth.whisker import (
+    WHISKER_LAWS,
     base_moment_nmm,
     beam_compliance_mm_per_n,
     synth_contact_set,
@@ -60,6 +62,11 @@ from feeler.synth.whisker import (
     whisker_contact,
 )
 from feeler.synth.whisker_datasets import texture_sequence_recording, write_crunchbot2011_dataset
+from feeler.synth.whisker_elastica import (
+    elastica_base_moment_nmm,
+    elastica_contact,
+    solve_elastica,
+)
 from feeler.synth.whisker_presets import (
     CRUNCHBOT_TEXTURES,
     WHISKER_TEXTURES,
@@ -78,6 +85,7 @@ __all__ = [
     "SWITCHING",
     "SYNTHETIC_SEQUENCES",
     "TEXTURED",
+    "WHISKER_LAWS",
     "WHISKER_TEXTURES",
     "RodParameters",
     "SurfacePreset",
@@ -88,10 +96,13 @@ __all__ = [
     "beam_compliance_mm_per_n",
     "draw_whisker",
     "effective_preset",
+    "elastica_base_moment_nmm",
+    "elastica_contact",
     "phase_randomize",
     "quantize",
     "rod_signal",
     "run_seed",
+    "solve_elastica",
     "surface_profile",
     "switching_data",
     "switching_sequence",

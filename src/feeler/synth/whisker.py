@@ -13,7 +13,9 @@ deflects strongly for up to a second.
 object and back. A quasi-static tapered cantilever pushed at ``r`` from the follicle by a sweep
 angle ``φ(t)`` past first contact has base moment ``M = r² φ / C(r)`` with the compliance
 ``C(r) = ∫_0^r (r - s)² / (E I(s)) ds`` and ``I(s) = π d(s)⁴ / 64``; the Hall sensor reads the
-base rotation, proportional to ``M``.
+base rotation, proportional to ``M``. That is the ``cantilever`` whisker law (the default);
+the ``elastica`` law (:mod:`feeler.synth.whisker_elastica`) gives the same base moment from a
+large-deflection rod whose frictionless contact slides along it and can slip off the tip.
 """
 
 from __future__ import annotations
@@ -23,12 +25,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from feeler._validation import check_int, check_real
+from feeler._validation import check_choice, check_int, check_real
 from feeler.errors import ParameterError
 from feeler.signals import Recording
 from feeler.synth.datasets import run_seed
 from feeler.synth.rod import as_generator, lognormal_process
 from feeler.synth.sensor import lowpass, quantize, resonator
+from feeler.synth.whisker_elastica import elastica_whisk_moment_nmm
 from feeler.synth.whisker_presets import (
     CRUNCHBOT_TEXTURES,
     WHISKER_TEXTURES,
@@ -40,6 +43,7 @@ from feeler.synth.whisker_presets import (
 __all__ = [
     "CHANNELS",
     "RATE_HZ",
+    "WHISKER_LAWS",
     "WHISK_RATE_RADPS",
     "base_moment_nmm",
     "beam_compliance_mm_per_n",
@@ -57,6 +61,10 @@ BITS = 16
 WHISK_RATE_RADPS = math.pi / 24
 #: The paper's training distances: 10 mm apart over the 50 mm nearest the tip, mm.
 TRAINING_DISTANCES_MM = (90.0, 100.0, 110.0, 120.0, 130.0, 140.0)
+#: How an object contact's sweep becomes a base moment: the small-deflection tapered cantilever
+#: (:func:`base_moment_nmm`) or the large-deflection elastica with a sliding contact
+#: (:func:`feeler.synth.whisker_elastica.elastica_whisk_moment_nmm`).
+WHISKER_LAWS = ("cantilever", "elastica")
 
 
 
@@ -117,14 +125,17 @@ def whisker_contact(
     onset_s: float = 0.1,
     rate_hz: float = RATE_HZ,
     bits: int | None = BITS,
+    law: str = "cantilever",
 ) -> np.ndarray:
     """The deflection time course of one body-whisk contact, shape ``(2, n)``.
 
     The robot turns toward the object at :data:`WHISK_RATE_RADPS` until the whisker has swept
     ``sweep_rad`` (log-normally jittered by ``sweep_jitter``) past first contact at
     ``onset_s``, then turns back; the contact point lands ``N(r_mm, position_jitter_mm)``
-    from the follicle. Quasi-static moment (:func:`base_moment_nmm`) over the whisker's first
-    mode, rotated by its mounting angle into ``(wx, wy)``, plus sensor noise, then quantised.
+    from the follicle. Quasi-static moment (:func:`base_moment_nmm`, or the elastica's, which
+    drops to 0 for the rest of the whisk once the contact slips off the tip) over the
+    whisker's first mode, rotated by its mounting angle into ``(wx, wy)``, plus sensor noise,
+    then quantised.
 
     Parameters
     ----------
@@ -133,6 +144,8 @@ def whisker_contact(
     rng : numpy.random.Generator
     whisker : WhiskerParameters, optional
         Default: the nominal whisker.
+    law : {"cantilever", "elastica"}, default="cantilever"
+        Whisker law (:data:`WHISKER_LAWS`); the random draws do not depend on it.
 
     Returns
     -------
@@ -140,6 +153,7 @@ def whisker_contact(
         ``wx, wy`` in full-scale units.
     """
     w = whisker or WhiskerParameters()
+    check_choice("whisker_law", law, WHISKER_LAWS)
     rate = check_real("rate_hz", rate_hz, low=0, low_open=True)
     n = int(round(check_real("duration_s", duration_s, low=0, low_open=True) * rate))
     sweep = check_real("sweep_rad", sweep_rad, low=0, low_open=True)
@@ -151,7 +165,10 @@ def whisker_contact(
     t_turn = peak / WHISK_RATE_RADPS
     phi = np.where(t < t_turn, WHISK_RATE_RADPS * t, peak - WHISK_RATE_RADPS * (t - t_turn))
     phi = np.clip(phi, 0.0, None)
-    m = w.gain * base_moment_nmm(r, phi, w) / w.full_scale_nmm
+    if law == "cantilever":
+        m = w.gain * base_moment_nmm(r, phi, w) / w.full_scale_nmm
+    else:
+        m = w.gain * elastica_whisk_moment_nmm(r, phi, w) / w.full_scale_nmm
     m = resonator(m, w.natural_hz, w.damping, rate)
     angle = w.mount_angle_rad + 0.03 * g_angle.standard_normal()
     out = np.stack([m * math.cos(angle), m * math.sin(angle)])
@@ -181,7 +198,7 @@ def synth_contact_set(
     whiskers : sequence of WhiskerParameters, optional
         Use these whiskers (to draw held-out contacts of the same whiskers).
     **contact_kw
-        Passed to :func:`whisker_contact`.
+        Passed to :func:`whisker_contact` (``law``, ``sweep_rad`` ...).
 
     Returns
     -------
