@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from feeler._files import atomic_write, staged_dir
-from feeler._validation import check_int, check_real
+from feeler._validation import check_choice, check_int, check_real
 from feeler.cli.common import (
     add_command,
     add_data_options,
@@ -55,6 +55,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="giguere2009 only: scales how alike the surfaces are")
     p.add_argument("--whiskers", type=int, default=4,
                    help="crunchbot2011 only: object whiskers of the contact set")
+    p.add_argument("--whisker-law", default="cantilever", metavar="LAW",
+                   help="crunchbot2011 only: how contacts bend the whisker, cantilever "
+                   "(small deflection, the default) or elastica (large deflection, sliding "
+                   "contact)")
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.set_defaults(func=cmd_synth, output_dirs=("out",))
 
@@ -101,7 +105,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_synth(args: argparse.Namespace) -> int:
-    from feeler.synth import write_rod_dataset
+    from feeler.synth import WHISKER_LAWS, write_rod_dataset
 
     check_real("seconds_per_class", args.seconds_per_class, low=0, low_open=True)
     check_int("runs_per_class", args.runs_per_class, low=1)
@@ -109,6 +113,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
         from feeler.synth import write_crunchbot2011_dataset
 
         check_int("whiskers", args.whiskers, low=1)
+        check_choice("whisker_law", args.whisker_law, WHISKER_LAWS)
         with staged_dir(args.out) as tmp:
             write_crunchbot2011_dataset(
                 tmp,
@@ -116,6 +121,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
                 runs_per_class=args.runs_per_class,
                 seed=args.seed,
                 n_whiskers=args.whiskers,
+                whisker_law=args.whisker_law,
             )
         out = Path(args.out)
         print(

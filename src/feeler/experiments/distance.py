@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from feeler._validation import check_choice, check_int
+from feeler._validation import check_choice, check_int, check_real
 from feeler.experiments.record import ExperimentRecord, provenance
 from feeler.models import RadialDistanceRegressor, tip_or_shaft
 from feeler.models.radial import peak_deflection
@@ -168,19 +168,22 @@ def distance_experiment(
 class DistanceConfig:
     """``feeler whisker distance``: ``n_whiskers`` object whiskers, one ``model`` reported.
 
-    ``whisker_law`` makes the contacts (``cantilever`` or ``elastica``).
+    ``whisker_law`` makes the contacts (``cantilever`` or ``elastica``), each whisk sweeping
+    about ``sweep_rad`` past first contact (0 < sweep <= 0.3 rad).
     """
 
     n_whiskers: int = 4
     seed: int = 0
     model: str = "line"
     whisker_law: str = "cantilever"
+    sweep_rad: float = 0.05
 
     def __post_init__(self) -> None:
         check_int("n_whiskers", self.n_whiskers, low=1)
         check_int("seed", self.seed, low=0)
         check_choice("model", self.model, ("line", "mechanics"))
         check_choice("whisker_law", self.whisker_law, WHISKER_LAWS)
+        check_real("sweep_rad", self.sweep_rad, low=0, low_open=True, high=0.3)
 
 
 def run(config: DistanceConfig, *, command: str | None = None,
@@ -189,10 +192,10 @@ def run(config: DistanceConfig, *, command: str | None = None,
 
     ``numbers``: ``model``, ``std_error_mm`` (per whisker and ``combined``, mm), ``combined``,
     ``train_std_error_mm``, ``tip_shaft_accuracy`` (a fraction), ``n_whiskers``, ``n_train``,
-    ``n_test``, ``seed``, ``whisker_law``, ``paper_std_error_mm``.
+    ``n_test``, ``seed``, ``whisker_law``, ``sweep_rad``, ``paper_std_error_mm``.
     """
     res = distance_experiment(n_whiskers=config.n_whiskers, seed=config.seed,
-                              whisker_law=config.whisker_law)
+                              whisker_law=config.whisker_law, sweep_rad=config.sweep_rad)
     m = res["models"][config.model]
     numbers = {
         "model": config.model,
@@ -205,6 +208,7 @@ def run(config: DistanceConfig, *, command: str | None = None,
         "n_test": res["n_test"],
         "seed": config.seed,
         "whisker_law": config.whisker_law,
+        "sweep_rad": config.sweep_rad,
         "paper_std_error_mm": dict(PAPER_STD_ERROR_MM),
     }
     return ExperimentRecord(

@@ -10,6 +10,9 @@
   whisker, trained on 5 contacts at each point 10 mm apart over the 50 mm nearest the tip (§3.1).
 * **The distance table** — standard error per whisker and combined for the paper's line and for
   the beam-mechanics model, on *held-out* contacts over 60 mm, and the tip/shaft accuracy.
+* **Across whisker laws** — both models trained on contacts of the small-deflection cantilever
+  or of the large-deflection elastica (:mod:`feeler.synth.whisker_elastica`) and tested on
+  each (:mod:`feeler.experiments.distance_laws`), at the paper-like sweep and a larger one.
 * **Accuracy against window length** (10 ms … 1 s) with one deflection axis and both, split by
   run, beside Lepora et al. (2010): ≈ 80 % with one stream, ≈ 90 % with both; ≈ 100 ms for good
   and 500 ms for the best decisions. Baselines: GaussianNB on the paper-8 features and the
@@ -31,6 +34,8 @@ from feeler import __version__, viz
 from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
 from feeler.experiments.distance import PAPER_STD_ERROR_MM, distance_experiment
+from feeler.experiments.distance_laws import CrossLawConfig
+from feeler.experiments.distance_laws import run as run_cross_law
 from feeler.experiments.whisker_texture import (
     TextureTraceConfig,
     WindowSweepConfig,
@@ -97,6 +102,9 @@ class Crunchbot2011Config:
         Held-out contacts per distance and whisker.
     tip_zone_mm : float
         A contact within this distance of the tip is a tip contact.
+    cross_law_sweeps_rad : tuple of float
+        Whisk sweeps (rad) of the cross-law distance tables (empty: none). 0.05 is about
+        CrunchBot's; 0.12 is near the largest before the nearest contacts saturate the sensor.
     seed : int
     """
 
@@ -115,6 +123,7 @@ class Crunchbot2011Config:
     test_distances_mm: tuple[float, ...] = tuple(float(d) for d in range(80, 141, 5))
     test_repeats: int = 3
     tip_zone_mm: float = 20.0
+    cross_law_sweeps_rad: tuple[float, ...] = (0.05, 0.12)
     seed: int = 0
     localization_runs: int = 1
     localization_seconds: float = 60.0
@@ -147,6 +156,8 @@ class Crunchbot2011Config:
                 not (np.isfinite(x) and x > 0) for x in v
             ):
                 raise ParameterError(f"{name} must be positive numbers, got {v!r}")
+        for x in self.cross_law_sweeps_rad:
+            check_real("cross_law_sweeps_rad", x, low=0, low_open=True, high=0.3)
         if len(self.trace_segments_s) != 3:
             raise ParameterError(
                 "trace_segments_s must give 3 durations (rough carpet, vinyl, rough carpet), "
@@ -226,6 +237,14 @@ def run(
         test_repeats=cfg.test_repeats, tip_zone_mm=cfg.tip_zone_mm,
     )
     tick(1)
+    tick = progress("distance across whisker laws", len(cfg.cross_law_sweeps_rad))
+    laws = []
+    for sweep in cfg.cross_law_sweeps_rad:
+        laws.append(run_cross_law(CrossLawConfig(
+            n_whiskers=cfg.n_whiskers, seed=cfg.seed, sweep_rad=float(sweep),
+            test_distances_mm=tuple(cfg.test_distances_mm), test_repeats=cfg.test_repeats,
+            tip_zone_mm=cfg.tip_zone_mm)).to_dict())
+        tick(1)
     sweep_cfg = WindowSweepConfig(
         seconds_per_class=cfg.seconds_per_class, runs_per_class=cfg.runs_per_class,
         windows_s=tuple(cfg.windows_s), baseline_windows_s=tuple(cfg.baseline_windows_s),
@@ -259,6 +278,7 @@ def run(
             ],
         },
         "distance": {k: v for k, v in dist.items() if k != "fig5"},
+        "distance_laws": laws,
         "window_sweep": sweep,
         "seconds": round(time.perf_counter() - t0, 1),
     }
@@ -336,6 +356,8 @@ def _report(out: Path, res: dict, cfg: Crunchbot2011Config) -> Report:
     rep.figure("distance.png", "Peak deflection against contact distance: filled, training "
                "contacts; open, held-out contacts; each whisker's line (solid) and mechanics fit "
                "(dashed), drawn over its training range only.")
+    if res.get("distance_laws"):
+        _cross_law_section(rep, res["distance_laws"])
     rep.heading("Accuracy against window length")
     lep = PAPER["lepora2010"]
     rep.paragraph(
@@ -358,3 +380,81 @@ def _report(out: Path, res: dict, cfg: Crunchbot2011Config) -> Report:
     rep.figure("window_accuracy.png", "Accuracy (%) against window length (ms), split by run; "
                "grey marks: Lepora et al.'s figures.")
     return rep
+
+
+def _cross_law_section(rep: Report, laws: list[dict]) -> None:
+    """The cross-law tables and what they say about the mechanics model."""
+    rep.heading("Contact distance across whisker laws")
+    first = laws[0]
+    names = first["laws"]
+    rep.paragraph(
+        "The same whiskers, contact positions, sweeps and noise, the contacts made by one of "
+        "two laws: the small-deflection tapered **cantilever** (the law the mechanics model "
+        "fits, and the table above) or the large-deflection **elastica**, a tapered rod whose "
+        "frictionless contact slides outward as it bends and slips off the tip "
+        "(`feeler.synth.whisker_elastica`). Each cell: mean |r̂ − r| of each whisker's own fit "
+        "(mm), in brackets the RMS of one fit to all whiskers (the *combined* figure above); "
+        f"{first['n_test']} test contacts at "
+        f"{min(first['test_distances_mm']):g}–{max(first['test_distances_mm']):g} mm. "
+        "Command: `feeler whisker distance --cross-law --sweep-rad <sweep>`."
+    )
+    rows = []
+    for rec in laws:
+        for model, by_train in rec["cells"].items():
+            for a in names:
+                rows.append([f"{rec['sweep_rad']:g}", model, a, *(
+                    f"{by_train[a][b]['mae_mm']:.2f} [{by_train[a][b]['std_error_mm']['combined']:.2f}]"
+                    for b in names)])
+    rep.table(["sweep (rad)", "model", "trained on", *(f"tested on {b}" for b in names)], rows)
+    rep.paragraph(_cross_law_reading(laws))
+
+
+def _cross_law_reading(laws: list[dict]) -> str:
+    """One paragraph read off the cross-law numbers (every claim checked against them)."""
+    d = laws[0]["test_distances_mm"]
+    inner = [i for i, x in enumerate(d) if x <= max(d) - 10]
+
+    def inner_mae(rec, model, a, b):
+        by = rec["mae_by_distance_mm"][model][a][b]
+        return sum(by[i] for i in inner) / len(inner)
+
+    parts, lead = [], True
+    for rec in laws:
+        c = rec["cells"]["mechanics"]
+        by = rec["mae_by_distance_mm"]["mechanics"]
+        worst = 100 * (1 - min(rec["peak_ratio_by_distance"][i] for i in inner))
+        ce, cc, ee = (inner_mae(rec, "mechanics", a, b) for a, b in (
+            ("cantilever", "elastica"), ("cantilever", "cantilever"), ("elastica", "elastica")))
+        line_ce, line_ee = (inner_mae(rec, "line", a, "elastica")
+                            for a in ("cantilever", "elastica"))
+        lead = lead and ce < line_ce and ee < line_ee
+        gap = c["cantilever"]["elastica"]["mae_mm"] - c["cantilever"]["cantilever"]["mae_mm"]
+        at_tip = (by["cantilever"]["elastica"][-1] - by["cantilever"]["cantilever"][-1]) / len(d)
+        where = "most of it" if gap > 0 and at_tip > 0.5 * gap else "some of it"
+        parts.append(
+            f"At a {rec['sweep_rad']:g} rad sweep the elastica's peak deflection is at most "
+            f"{worst:.1f} % below the cantilever's up to {max(d) - 10:g} mm; there the "
+            f"mechanics model trained on the cantilever errs by {ce:.2f} mm on elastica "
+            f"contacts against {cc:.2f} mm on its own law and {ee:.2f} mm trained and tested "
+            f"on the elastica (the line: {line_ce:.2f} and {line_ee:.2f} mm). Over the whole "
+            f"range its error goes from {c['cantilever']['cantilever']['mae_mm']:.2f} to "
+            f"{c['cantilever']['elastica']['mae_mm']:.2f} mm, {where} at the tip: "
+            f"{100 * rec['lost_contacts']['train']:.0f} % of the elastica's training contacts "
+            f"(those nearest {max(d):g} mm) slip off the tip before half the cantilever's "
+            f"peak, and a near-zero peak reads as a far contact "
+            f"({by['cantilever']['elastica'][-1]:.1f} mm off at {max(d):g} mm)."
+        )
+    verdict = (
+        "So the mechanics model's lead over the line is not just a model tested on its own "
+        "law: it holds on the elastica where the contact holds."
+        if lead else
+        "So on the elastica the mechanics model loses its lead over the line somewhere: part "
+        "of that lead came from testing it on its own law."
+    )
+    return (
+        "**What this says about the mechanics model.** " + " ".join(parts) + " " + verdict
+        + " But both laws are quasi-static beams with the same small-deflection limit, so this "
+        "bounds only the geometric nonlinearity and the sliding contact; a real whisker's "
+        "curvature, follicle compliance, friction and dynamics are in neither, and a tip "
+        "contact that slips off must be detected as lost rather than given a distance."
+    )

@@ -16,11 +16,12 @@ from typing import Any
 import numpy as np
 
 from feeler._files import atomic_write
-from feeler._validation import check_int
+from feeler._validation import check_choice, check_int
 from feeler.errors import ParameterError
 from feeler.signals import LabelSegment, Recording, write_npz
 from feeler.synth.whisker import (
     RATE_HZ,
+    WHISKER_LAWS,
     synth_contact_set,
     synth_whisker_texture_dataset,
     whisker_brush_recording,
@@ -96,8 +97,12 @@ def write_crunchbot2011_dataset(
     runs_per_class: int = 4,
     seed: int = 0,
     n_whiskers: int = 4,
+    whisker_law: str = "cantilever",
 ) -> Path:
     """Write the synthetic CrunchBot data: texture recordings and object contacts.
+
+    The contacts follow ``whisker_law`` (:data:`~feeler.synth.whisker.WHISKER_LAWS`:
+    ``cantilever`` or ``elastica``); the texture recordings do not depend on it.
 
     Layout::
 
@@ -114,6 +119,8 @@ def write_crunchbot2011_dataset(
     Path
         ``out_dir``.
     """
+    check_choice("whisker_law", whisker_law, WHISKER_LAWS)
+    check_int("n_whiskers", n_whiskers, low=1)
     out = Path(out_dir)
     recs = synth_whisker_texture_dataset(
         seconds_per_class=seconds_per_class, runs_per_class=runs_per_class, seed=seed
@@ -122,14 +129,15 @@ def write_crunchbot2011_dataset(
         path = out / "textures" / f"{rec.run_id}.npz"
         path.parent.mkdir(parents=True, exist_ok=True)
         write_npz(path, rec)  # NPZ, not WAV: it keeps the channel names wx, wy
-    check_int("n_whiskers", n_whiskers, low=1)
-    X, r, wid = synth_contact_set(rng=np.random.default_rng(seed), n_whiskers=n_whiskers)
+    X, r, wid = synth_contact_set(rng=np.random.default_rng(seed), n_whiskers=n_whiskers,
+                                  law=whisker_law)
     np.savez_compressed(out / "contacts.npz", X=X, r_mm=r, whisker_id=wid,
                         rate_hz=np.float64(RATE_HZ))
     manifest = {
         "generator": "feeler.synth.write_crunchbot2011_dataset",
         "seconds_per_class": float(seconds_per_class), "runs_per_class": int(runs_per_class),
-        "seed": int(seed), "n_whiskers": n_whiskers, "rate_hz": RATE_HZ,
+        "seed": int(seed), "n_whiskers": n_whiskers, "whisker_law": whisker_law,
+        "rate_hz": RATE_HZ,
         "textures": sorted({rec.label for rec in recs}), "n_contacts": int(r.size),
     }
     with atomic_write(out / "manifest.json") as fh:
