@@ -57,3 +57,52 @@ def test_dataset_synth_crunchbot_then_evaluate_naive_bayes(tmp_path):
     assert d["model"] == "naive-bayes" and d["protocol"] == "runs"
     assert sorted(d["classes"]) == ["rough_carpet", "smooth_carpet", "vinyl"]
     assert d["accuracy_mean"] > 0.5  # chance is 1/3
+
+
+def test_whisker_distance_elastica_end_to_end(tmp_path):
+    out = tmp_path / "e.json"
+    assert main(["whisker", "distance", "--whiskers", "2", "--whisker-law", "elastica",
+                 "--model", "mechanics", "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["whisker_law"] == "elastica" and d["config"]["whisker_law"] == "elastica"
+    assert 0 < d["combined"] < 20
+    ref = tmp_path / "c.json"
+    main(["whisker", "distance", "--whiskers", "2", "--model", "mechanics", "--json", str(ref)])
+    assert json.loads(ref.read_text())["combined"] != d["combined"]
+
+
+def test_whisker_distance_cross_law_prints_and_writes_the_table(tmp_path, capsys):
+    out = tmp_path / "x.json"
+    assert main(["whisker", "distance", "--whiskers", "2", "--cross-law", "--json",
+                 str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "mechanics, elastica" in text and "test elastica" in text
+    d = json.loads(out.read_text())
+    assert d["experiment"] == "distance_laws"
+    assert set(d["cells"]["line"]["elastica"]) == {"cantilever", "elastica"}
+
+
+def test_whisker_law_must_be_known(capsys):
+    assert main(["whisker", "distance", "--whisker-law", "beam"]) == 2
+    err = capsys.readouterr().err
+    assert "whisker_law" in err and "cantilever, elastica" in err
+    assert main(["whisker", "distance", "--cross-law", "--whisker-law", "elastica"]) == 2
+
+
+def test_dataset_synth_crunchbot_elastica_contacts(tmp_path, capsys):
+    roots = {}
+    for law in ("cantilever", "elastica"):
+        roots[law] = tmp_path / law
+        assert main(["dataset", "synth", "--preset", "crunchbot2011", "--out", str(roots[law]),
+                     "--seconds-per-class", "3", "--runs-per-class", "2", "--whiskers", "1",
+                     "--whisker-law", law]) == 0
+    manifest = json.loads((roots["elastica"] / "manifest.json").read_text())
+    assert manifest["whisker_law"] == "elastica"
+    with np.load(roots["cantilever"] / "contacts.npz") as a, \
+            np.load(roots["elastica"] / "contacts.npz") as b:
+        assert np.array_equal(a["r_mm"], b["r_mm"])
+        assert not np.array_equal(a["X"], b["X"])  # same draws, another law
+    assert main(["dataset", "synth", "--preset", "crunchbot2011", "--out",
+                 str(tmp_path / "bad"), "--whisker-law", "beam"]) == 2
+    assert "whisker_law" in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()

@@ -103,3 +103,17 @@ def test_quick_config_is_smaller():
     q = Crunchbot2011Config.quick()
     assert q.seconds_per_class < Crunchbot2011Config().seconds_per_class
     assert Crunchbot2011Config.quick(seed=3).seed == 3
+
+
+def test_report_has_the_cross_law_tables(tiny_report):
+    out, res, _ = tiny_report
+    laws = res["distance_laws"]
+    assert [r["sweep_rad"] for r in laws] == [0.05, 0.12]
+    assert all(r["experiment"] == "distance_laws" for r in laws)
+    md = (out / "report.md").read_text()
+    assert "Contact distance across whisker laws" in md
+    assert "tested on elastica" in md and "What this says about the mechanics model" in md
+    cell = laws[0]["cells"]["mechanics"]["cantilever"]["elastica"]
+    assert f"{cell['mae_mm']:.2f} [{cell['std_error_mm']['combined']:.2f}]" in md
+    saved = json.loads((out / "results.json").read_text())
+    assert len(saved["distance_laws"]) == 2

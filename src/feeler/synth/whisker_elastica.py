@@ -124,7 +124,8 @@ class ElasticaTable:
         self.s_mm = S_MIN_MM + (self.outside_mm - S_MIN_MM) * (1 - (1 - u) ** 1.5)
         self.q = np.linspace(0.0, Q_MAX, _NQ)
         S, Q = np.meshgrid(self.s_mm, self.q, indexing="ij")
-        self._log_c = CubicSpline(self.s_mm, np.log(_linear_compliance_gpa(w, self.s_mm)))
+        self._log_c = CubicSpline(np.log(self.s_mm),
+                                  np.log(_linear_compliance_gpa(w, self.s_mm)))
         force = Q * S / self.c_lin(S)
         rho, phi, m0, _ = _forward(w, S.ravel(), force.ravel())
         self.rho_mm, self.phi_rad, self.moment_nmm = (
@@ -143,7 +144,7 @@ class ElasticaTable:
 
     def c_lin(self, s_mm) -> np.ndarray:
         """Linear compliance ``C_lin(s)`` for ``E = 1 GPa``, mm/N."""
-        return np.exp(self._log_c(s_mm))
+        return np.exp(self._log_c(np.log(s_mm)))
 
     def slip_phi_rad(self, r_mm: np.ndarray) -> np.ndarray:
         """The sweep at which a contact at ``r_mm`` reaches the tip and slips off, rad."""
