@@ -145,3 +145,76 @@ def read_or_refuse():
                 return None
 
     return call
+
+
+# ---------------------------------------------------------------- ROS bags
+
+
+def _bag_message(types: dict, msgtype: str, stamp_ns: int, value):
+    """One message of ``msgtype`` built from the typestore's classes ``types``."""
+    if msgtype == "std_msgs/msg/Float32MultiArray":
+        layout = types["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
+        return types[msgtype](layout=layout, data=np.asarray(value, dtype=np.float32))
+    if msgtype == "std_msgs/msg/String":
+        return types[msgtype](data=str(value))
+    hdr_cls = types["std_msgs/msg/Header"]
+    stamp = types["builtin_interfaces/msg/Time"](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)
+    extra = {"seq": 0} if "seq" in hdr_cls.__dataclass_fields__ else {}  # ROS 1 headers
+    header = hdr_cls(stamp=stamp, frame_id="base_link", **extra)
+    v3 = types["geometry_msgs/msg/Vector3"]
+    if msgtype == "geometry_msgs/msg/Vector3Stamped":
+        return types[msgtype](header=header, vector=v3(*map(float, value)))
+    assert msgtype == "sensor_msgs/msg/Imu", msgtype
+    w, a = value[:3], value[3:]
+    return types[msgtype](
+        header=header,
+        orientation=types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        orientation_covariance=np.zeros(9),
+        angular_velocity=v3(*map(float, w)),
+        angular_velocity_covariance=np.zeros(9),
+        linear_acceleration=v3(*map(float, a)),
+        linear_acceleration_covariance=np.zeros(9),
+    )
+
+
+def write_bag(path, topics: dict, *, storage: str = "sqlite3", receive_ns: dict | None = None):
+    """Write a ROS bag with rosbags' own writers.
+
+    ``topics`` maps a topic to ``(msgtype, stamps_ns, values)``, one value row per message;
+    ``storage`` is ``ros1`` (a ``.bag`` file), ``sqlite3`` or ``mcap`` (a ROS 2 bag folder).
+    A message is received at ``receive_ns[topic][i]`` when given, else 1.5 ms after its
+    stamp. Returns ``path``.
+    """
+    from rosbags.rosbag1 import Writer as Writer1
+    from rosbags.rosbag2 import StoragePlugin
+    from rosbags.rosbag2 import Writer as Writer2
+    from rosbags.typesys import Stores, get_typestore
+
+    ros1 = storage == "ros1"
+    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+    serialize = store.serialize_ros1 if ros1 else store.serialize_cdr
+    if ros1:
+        writer = Writer1(path)
+    else:
+        plugin = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}[storage]
+        writer = Writer2(path, version=9, storage_plugin=plugin)
+    entries = []
+    for topic, (msgtype, stamps, values) in topics.items():
+        got = (receive_ns or {}).get(topic)
+        for i, (t, v) in enumerate(zip(stamps, values, strict=True)):
+            entries.append((int(got[i]) if got is not None else int(t) + 1_500_000, topic, i,
+                            msgtype, int(t), v))
+    entries.sort(key=lambda e: (e[0], e[1], e[2]))
+    with writer:
+        conns = {t: writer.add_connection(t, m, typestore=store) for t, (m, _, _) in topics.items()}
+        for recv, topic, _, msgtype, t, v in entries:
+            writer.write(conns[topic], recv, serialize(_bag_message(store.types, msgtype, t, v),
+                                                       msgtype))
+    return path
+
+
+@pytest.fixture(scope="session")
+def bag_writer():
+    """:func:`write_bag`, for test modules (``--import-mode=importlib`` keeps conftest out of
+    reach of ``import``)."""
+    return write_bag

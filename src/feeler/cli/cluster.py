@@ -100,6 +100,7 @@ def cmd_cluster(args: argparse.Namespace) -> int:
         features=args.features, pca=args.pca, stat_window=args.stat_window, seed=args.seed,
         repeats=args.repeats, give_runs=args.give_runs, data_format=args.format,
         channels=tuple(args.channels) if args.channels else None, rate_hz=args.rate_hz,
+        topics=tuple(args.topics) if args.topics else None, resample_hz=args.resample_hz,
     )
     with progress(cfg.repeats, "seeds", enabled=cfg.repeats > 1) as tick:
         rec = run_cell(cfg, progress=tick)

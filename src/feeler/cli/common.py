@@ -42,7 +42,8 @@ def add_command(
 
 
 def add_format_options(p: argparse.ArgumentParser) -> None:
-    """``--format``, ``--channels`` and ``--rate-hz`` of a dataset reader."""
+    """``--format``, ``--channels``, ``--rate-hz``, ``--topic`` and ``--resample-hz`` of a
+    dataset reader."""
     p.add_argument("--format", default="auto", choices=FORMATS,
                    help="dataset layout; auto recognises BorealTC by its imu_XX.csv files")
     p.add_argument(
@@ -53,9 +54,24 @@ def add_format_options(p: argparse.ArgumentParser) -> None:
         "--rate-hz", type=float, default=None,
         help="rate of CSV files without a time column (default: read from the file)",
     )
+    add_bag_options(p)
 
 
-DATA_HELP = "dataset folder (<label>/<run>.wav|csv|npz, or BorealTC) or one recording file"
+def add_bag_options(p: argparse.ArgumentParser) -> None:
+    """``--topic`` (repeatable) and ``--resample-hz`` of ROS bag and MCAP input."""
+    p.add_argument(
+        "--topic", dest="topics", action="append", default=None, metavar="TOPIC",
+        help="ROS bag / MCAP topic to read, one channel group each (repeat for several; "
+        "default: the bag's one topic of a supported type)",
+    )
+    p.add_argument(
+        "--resample-hz", type=float, default=None, metavar="HZ",
+        help="resample ROS bag topics onto an even clock at HZ (needed for uneven stamps)",
+    )
+
+
+DATA_HELP = ("dataset folder (<label>/<run>.wav|csv|npz|bag, or BorealTC) or one recording "
+             "(a file, or a ROS 2 bag folder)")
 
 
 def add_data_options(
@@ -126,8 +142,12 @@ def _csv_list(text: str) -> list[str]:
 
 
 def load(args: argparse.Namespace) -> Dataset:
-    """The dataset of ``--data`` with ``--format``, ``--channels`` and ``--rate-hz``."""
-    return load_dataset(args.data, format=args.format, channels=args.channels, rate_hz=args.rate_hz)
+    """The dataset of ``--data`` with ``--format``, ``--channels``, ``--rate-hz``, ``--topic``
+    and ``--resample-hz``."""
+    return load_dataset(
+        args.data, format=args.format, channels=args.channels, rate_hz=args.rate_hz,
+        topics=args.topics, resample_hz=args.resample_hz,
+    )
 
 
 @contextlib.contextmanager

@@ -21,7 +21,14 @@ from feeler.cli.common import (
 )
 from feeler.errors import ParameterError
 from feeler.features import FEATURE_SETS, FeatureExtractor
-from feeler.signals import make_windows, write_npz, write_wav
+from feeler.signals import (
+    UnevenStampsError,
+    inspect_rosbag,
+    is_rosbag,
+    make_windows,
+    write_npz,
+    write_wav,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -61,12 +68,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = add_command(
         dsub, "info", "summarise a dataset or one recording: classes, runs, seconds, rate, "
         "channels",
+        details="A ROS bag also gets each topic's clock: rate from the median interval, "
+        "jitter (standard deviation of the intervals), largest gap, and whether it is even "
+        "enough to read without --resample-hz.",
         outputs="  --json: root, rate_hz, channels, n_runs, total_s (seconds), classes "
-        "({class: {runs, seconds}})",
+        "({class: {runs, seconds}}); a ROS bag adds topics ({topic: {msgtype, n_messages, "
+        "rate_hz, interval_s, jitter_s, largest_gap_s, even, ...}}) and uneven (null, or why "
+        "it needs --resample-hz)",
         examples=["dataset info rod", "dataset info rod/grass/run00.wav --json info.json",
-                  "dataset info run.mcap  # a feeler live --record run: its /samples"],
+                  "dataset info run.mcap  # a feeler live --record run: its /samples",
+                  "dataset info drive.bag --topic /imu/data --json info.json"],
     )
-    p.add_argument("path", help="dataset folder or recording file (.wav, .csv, .npz, .mcap)")
+    p.add_argument("path", help="dataset folder or recording (.wav, .csv, .npz, .mcap, "
+                   ".bag, .db3, a ROS 2 bag folder)")
     add_format_options(p)
     p.add_argument("--json", default=None, metavar="OUT",
                    help="also write the summary as JSON ('-': stdout)")
@@ -78,9 +92,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "<out>/mixed/, its labels in a .labels.csv sidecar for WAV). The files appear only "
         "when all are written.",
         examples=["dataset convert tests/data/borealtc-mini --out mini --channels az,wz",
-                  "dataset convert run.mcap --out run-npz"],
+                  "dataset convert run.mcap --out run-npz",
+                  "dataset convert drive_bag --topic /imu/data --resample-hz 200 --out drive"],
     )
-    p.add_argument("path", help="dataset folder or recording file (.wav, .csv, .npz, .mcap)")
+    p.add_argument("path", help="dataset folder or recording (.wav, .csv, .npz, .mcap, "
+                   ".bag, .db3, a ROS 2 bag folder)")
     p.add_argument("--out", required=True, help="folder to write (created)")
     p.add_argument("--to", default="npz", choices=["npz", "wav"],
                    help="npz keeps every field; wav needs samples within full scale 1")
@@ -137,13 +153,33 @@ def cmd_synth(args: argparse.Namespace) -> int:
 
 def _info_args(args: argparse.Namespace) -> argparse.Namespace:
     return argparse.Namespace(
-        data=args.path, format=args.format, channels=args.channels, rate_hz=args.rate_hz
+        data=args.path, format=args.format, channels=args.channels, rate_hz=args.rate_hz,
+        topics=args.topics, resample_hz=args.resample_hz,
     )
 
 
+def _bag_summary(args: argparse.Namespace) -> dict:
+    """The summary of one ROS bag, with its topics' clocks; uneven stamps are reported, not
+    refused (the rate is then the first topic's median, the time what all topics cover)."""
+    stamps = inspect_rosbag(args.path, topics=args.topics)
+    try:
+        s = load(_info_args(args)).summary()
+        s["uneven"] = None
+    except UnevenStampsError as exc:
+        first = next(iter(stamps.values()))
+        names = [c for st in stamps.values() for c in st.channels]
+        if args.channels is not None:
+            names = list(args.channels)
+        span = min(st.end_s for st in stamps.values()) - max(st.start_s for st in stamps.values())
+        s = {"root": args.path, "rate_hz": first.rate_hz, "channels": names, "n_runs": 1,
+             "total_s": round(max(span, 0.0) + first.interval_s, 3), "classes": {},
+             "uneven": str(exc)}
+    s["topics"] = {t: st.as_dict() for t, st in stamps.items()}
+    return s
+
+
 def cmd_info(args: argparse.Namespace) -> int:
-    ds = load(_info_args(args))
-    s = ds.summary()
+    s = _bag_summary(args) if is_rosbag(args.path) else load(_info_args(args)).summary()
     print(
         f"{s['root']}: {s['n_runs']} run{'s' if s['n_runs'] != 1 else ''}, {s['total_s']:.1f} s, "
         f"{s['rate_hz']:g} Hz, channels {', '.join(s['channels'])}"
@@ -155,6 +191,15 @@ def cmd_info(args: argparse.Namespace) -> int:
             print(f"  {c:<{width}}  {v['runs']:>4}  {v['seconds']:>7.1f}")
     else:
         print("  unlabelled (no class folder, label field or .labels.csv sidecar)")
+    for t, st in s.get("topics", {}).items():
+        print(
+            f"  {t} ({st['msgtype']}): {st['n_messages']} messages, {st['rate_hz']:.6g} Hz "
+            f"(median interval {1e3 * st['interval_s']:.4g} ms), jitter "
+            f"{1e3 * st['jitter_s']:.3g} ms, largest gap {1e3 * st['largest_gap_s']:.4g} ms"
+            f"{'' if st['even'] else ', uneven'}"
+        )
+    if s.get("uneven"):
+        print("  uneven stamps: reading it needs --resample-hz HZ")
     dump_json(s, args.json)
     return 0
 

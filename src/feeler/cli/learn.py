@@ -15,6 +15,7 @@ from feeler._files import atomic_path, atomic_write
 from feeler._validation import check_int, check_real
 from feeler.cli.common import (
     _csv_list,
+    add_bag_options,
     add_command,
     add_compute_options,
     add_data_options,
@@ -119,14 +120,17 @@ def register(sub: argparse._SubParsersAction) -> None:
         "many unnamed WAV channels).",
         outputs="  CSV columns: start_s, end_s, label, then p_<class> per class (probabilities)",
         examples=["classify rod.skops rod/grass/run00.wav",
-                  "classify imu.skops imu_07.csv --channels az --out pred.csv"],
+                  "classify imu.skops imu_07.csv --channels az --out pred.csv",
+                  "classify imu.skops drive.bag --topic /imu/data --resample-hz 100"],
     )
     p.add_argument("model", help="model file (.skops) from feeler train")
-    p.add_argument("recording", help="recording file (.wav, .csv, .npz)")
+    p.add_argument("recording", help="recording (.wav, .csv, .npz, .mcap, .bag, .db3, or a "
+                   "ROS 2 bag folder)")
     p.add_argument("--channels", type=_csv_list, default=None,
                    help="channels of the recording to use, comma separated (default: all)")
     p.add_argument("--rate-hz", type=float, default=None,
                    help="rate of a CSV file without a time column (default: read from the file)")
+    add_bag_options(p)
     p.add_argument("--out", default=None, help="CSV of per-window predictions (default: stdout)")
     p.set_defaults(func=cmd_classify, output_files=("out",))
 
@@ -305,7 +309,9 @@ def cmd_classify(args: argparse.Namespace) -> int:
             f"{args.model}: a model of one class ({', '.join(tm.classes)}) cannot classify; "
             "train it on at least two"
         )
-    rec = _matching_recording(read_recording(args.recording, rate_hz=args.rate_hz), tm, args)
+    rec = read_recording(args.recording, rate_hz=args.rate_hz, topics=args.topics,
+                         resample_hz=args.resample_hz)
+    rec = _matching_recording(rec, tm, args)
     unlabelled = rec.replace(segments=(), label="?")
     w = make_windows([unlabelled], window_s=tm.window_s)
     est = tm.estimator

@@ -236,7 +236,7 @@ class ClusterConfig:
         Tell the method each window's run (``groups``: no pair of windows across a run
         boundary is compared). Off by default: on interleaved runs the boundaries are exactly
         the terrain changes, which the method should find by itself.
-    data_format, channels, rate_hz
+    data_format, channels, rate_hz, topics, resample_hz
         How to read a dataset (as :func:`feeler.signals.load_dataset`).
     """
 
@@ -256,6 +256,8 @@ class ClusterConfig:
     data_format: str = "auto"
     channels: tuple[str, ...] | None = None
     rate_hz: float | None = None
+    topics: tuple[str, ...] | None = None
+    resample_hz: float | None = None
 
     def __post_init__(self) -> None:
         CLUSTERERS.get(self.method)  # unknown name: ParameterError listing the valid ones
@@ -323,7 +325,8 @@ def run_cell(config: ClusterConfig, *, command: str | None = None,
     """
     cfg = config
     ds = None if cfg.synthetic else load_dataset(
-        cfg.data, format=cfg.data_format, channels=cfg.channels, rate_hz=cfg.rate_hz)
+        cfg.data, format=cfg.data_format, channels=cfg.channels, rate_hz=cfg.rate_hz,
+        topics=cfg.topics, resample_hz=cfg.resample_hz)
     params = {"window": {"window": cfg.stat_window}}
     runs, seq, info = [], None, {}
     for seed in range(cfg.seed, cfg.seed + cfg.repeats):

@@ -21,6 +21,13 @@ from feeler.signals.io import (
 )
 from feeler.signals.mcap import read_mcap
 from feeler.signals.recording import LabelSegment, Recording, check_compatible
+from feeler.signals.rosbag import (
+    TopicStamps,
+    UnevenStampsError,
+    inspect_rosbag,
+    is_rosbag,
+    read_rosbag,
+)
 from feeler.signals.windows import WindowSet, frame, make_windows, window_length
 
 __all__ = [
@@ -29,9 +36,13 @@ __all__ = [
     "Dataset",
     "LabelSegment",
     "Recording",
+    "TopicStamps",
+    "UnevenStampsError",
     "WindowSet",
     "check_compatible",
     "frame",
+    "inspect_rosbag",
+    "is_rosbag",
     "labels_path",
     "load_borealtc",
     "load_dataset",
@@ -42,6 +53,7 @@ __all__ = [
     "read_mcap",
     "read_npz",
     "read_recording",
+    "read_rosbag",
     "read_wav",
     "window_length",
     "write_labels",

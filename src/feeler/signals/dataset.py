@@ -3,8 +3,9 @@
 Two layouts are understood:
 
 ``folder``
-    ``<root>/<label>/<run>.<wav|csv|npz>`` — one sub-folder per terrain, one file per run.
-    A file with a ``<run>.labels.csv`` sidecar is labelled by its segments instead.
+    ``<root>/<label>/<run>.<wav|csv|npz|mcap|bag|db3>`` — one sub-folder per terrain, one file
+    (or ROS 2 bag folder ``<root>/<label>/<run>/metadata.yaml``) per run. A run with a
+    ``<run>.labels.csv`` sidecar is labelled by its segments instead.
 ``borealtc``
     The BorealTC layout (LaRocque et al., IROS 2024): ``<root>/<LABEL>/imu_XX.csv`` (100 Hz,
     ``wx,wy,wz,ax,ay,az``) beside ``pro_XX.csv`` (about 6.5 Hz, ``curL,curR,velL,velR``). The
@@ -25,6 +26,7 @@ import numpy as np
 from feeler.errors import DataError, ParameterError
 from feeler.signals.io import SUFFIXES, read_csv, read_recording
 from feeler.signals.recording import Recording, check_compatible
+from feeler.signals.rosbag import is_rosbag_folder
 
 __all__ = [
     "BOREALTC_IMU_CHANNELS",
@@ -134,8 +136,10 @@ def load_folder(
     *,
     channels: Sequence[str] | None = None,
     rate_hz: float | None = None,
+    topics: Sequence[str] | None = None,
+    resample_hz: float | None = None,
 ) -> Dataset:
-    """Read a ``<root>/<label>/<run>.<wav|csv|npz>`` dataset folder.
+    """Read a ``<root>/<label>/<run>.<wav|csv|npz|mcap|bag|db3>`` dataset folder.
 
     Parameters
     ----------
@@ -143,22 +147,28 @@ def load_folder(
         Channels to keep.
     rate_hz : float, optional
         Rate of CSV files that have no time column.
+    topics : sequence of str, optional
+        Topics of ROS bags to read.
+    resample_hz : float, optional
+        Resample ROS bags onto an even clock at this rate.
 
     Raises
     ------
     DataError
-        If the folder is missing, holds no recordings, or a class folder is empty.
+        If the folder is missing, holds no recordings, a class folder is empty, or the
+        folder holds ROS 2 bag folders where class folders belong.
     """
     base = Path(root)
     if not base.is_dir():
         raise DataError(f"{base}: no such dataset folder")
     recs = []
     for cls_dir in sorted(p for p in _entries(base) if p.is_dir() and not p.name.startswith(".")):
-        files = sorted(
-            f
-            for f in _entries(cls_dir)
-            if f.suffix.lower() in SUFFIXES and not f.name.endswith(".labels.csv")
-        )
+        if is_rosbag_folder(cls_dir):
+            raise DataError(
+                f"{cls_dir}: a ROS 2 bag where a class folder belongs; read it alone, or put "
+                f"each bag under {base}/<label>/"
+            )
+        files = sorted(f for f in _entries(cls_dir) if _is_run(f))
         if not files:
             raise DataError(
                 f"{cls_dir}: class folder '{cls_dir.name}' holds no recordings ({SUFFIXES})"
@@ -170,11 +180,22 @@ def load_folder(
                 rate_hz=rate_hz,
                 label=cls_dir.name,
                 run_id=f"{cls_dir.name}/{f.stem}",
+                topics=topics,
+                resample_hz=resample_hz,
             )
             recs.append(rec)
     if not recs:
         raise DataError(f"{base}: expected class sub-folders <label>/<run>.wav|csv|npz, found none")
     return Dataset(tuple(recs), str(base))
+
+
+def _is_run(f: Path) -> bool:
+    """A recording file of a class folder, or a ROS 2 bag folder."""
+    if f.name.startswith("."):
+        return False
+    if f.is_dir():
+        return is_rosbag_folder(f)
+    return f.suffix.lower() in SUFFIXES and not f.name.endswith(".labels.csv")
 
 
 def _is_borealtc(root: Path) -> bool:
@@ -283,8 +304,11 @@ def load_dataset(
     format: str = "auto",
     channels: Sequence[str] | None = None,
     rate_hz: float | None = None,
+    topics: Sequence[str] | None = None,
+    resample_hz: float | None = None,
 ) -> Dataset:
-    """Read a dataset folder, or a single recording file as a one-run dataset.
+    """Read a dataset folder, or a single recording (a file or a ROS 2 bag folder) as a
+    one-run dataset.
 
     A folder whose sub-folders hold no recordings but which holds exactly one dataset folder
     (``<path>/textures/<label>/<run>.npz``, as the synthetic CrunchBot data) reads that one.
@@ -297,24 +321,28 @@ def load_dataset(
         Channels to keep.
     rate_hz : float, optional
         Rate of CSV files without a time column.
+    topics : sequence of str, optional
+        Topics of ROS bags to read (:func:`feeler.signals.rosbag.read_rosbag`).
+    resample_hz : float, optional
+        Resample ROS bags onto an even clock at this rate.
     """
     if format not in ("auto", "folder", "borealtc"):
         raise ParameterError(f"format must be 'auto', 'folder' or 'borealtc', got {format!r}")
     p = Path(path)
-    if p.is_file():
-        return Dataset((read_recording(p, channels=channels, rate_hz=rate_hz),), str(p))
+    bags = {"topics": topics, "resample_hz": resample_hz}
+    if p.is_file() or is_rosbag_folder(p):
+        return Dataset((read_recording(p, channels=channels, rate_hz=rate_hz, **bags),), str(p))
     if not p.exists():
         raise DataError(f"{p}: no such file or folder")
     if format == "borealtc" or (format == "auto" and _is_borealtc(p)):
+        if topics is not None or resample_hz is not None:
+            raise DataError(f"{p}: topics and resample_hz apply to ROS bags, not to BorealTC")
         return load_borealtc(p, channels=channels)
-    return load_folder(_nested_dataset(p), channels=channels, rate_hz=rate_hz)
+    return load_folder(_nested_dataset(p), channels=channels, rate_hz=rate_hz, **bags)
 
 
 def _holds_recordings(folder: Path) -> bool:
-    return any(
-        f.suffix.lower() in SUFFIXES and not f.name.endswith(".labels.csv") and f.is_file()
-        for f in folder.iterdir()
-    )
+    return not is_rosbag_folder(folder) and any(_is_run(f) for f in folder.iterdir())
 
 
 def _nested_dataset(root: Path) -> Path:

@@ -1,4 +1,4 @@
-"""Reading and writing recordings: WAV, CSV, NPZ, MCAP (read only) and label sidecar files.
+"""Reading and writing recordings: WAV, CSV, NPZ, MCAP and ROS bags (read only), label sidecars.
 
 Conventions
 -----------
@@ -7,7 +7,9 @@ Conventions
 * A CSV file has a header row. Its time column (default ``time``, in seconds) gives the rate;
   without one, pass ``rate_hz``.
 * An MCAP file is a ``feeler live --record`` run: its ``/samples`` channel is the recording
-  (:func:`feeler.signals.mcap.read_mcap`).
+  (:func:`feeler.signals.mcap.read_mcap`); an MCAP file of ROS 2 messages is a ROS bag.
+* ROS 1 bags (``.bag``), ROS 2 bags (a folder with ``metadata.yaml``, or its ``.db3`` /
+  ``.mcap`` storage file) are read by :func:`feeler.signals.rosbag.read_rosbag`.
 * A recording that crosses terrains has a sidecar ``<name>.labels.csv`` next to it with the
   columns ``start_s,end_s,label``.
 """
@@ -31,8 +33,9 @@ from scipy.io import wavfile
 
 from feeler.errors import DataError, ParameterError
 from feeler.signals._riff import WavLayout, wav_layout
-from feeler.signals.mcap import read_mcap
+from feeler.signals.mcap import mcap_kind, read_mcap
 from feeler.signals.recording import LabelSegment, Recording
+from feeler.signals.rosbag import is_rosbag, read_rosbag
 
 __all__ = [
     "SUFFIXES",
@@ -49,7 +52,7 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-SUFFIXES = (".wav", ".csv", ".npz", ".mcap")
+SUFFIXES = (".wav", ".csv", ".npz", ".mcap", ".bag", ".db3")
 _WAV_DTYPES = {"uint8": np.uint8, "int16": np.int16, "int32": np.int32, "float32": np.float32}
 
 
@@ -560,8 +563,11 @@ def read_recording(
     rate_hz: float | None = None,
     label: str | None = None,
     run_id: str | None = None,
+    topics: Sequence[str] | None = None,
+    resample_hz: float | None = None,
 ) -> Recording:
-    """Read one recording, choosing the reader by the file suffix (.wav, .csv, .npz, .mcap).
+    """Read one recording, choosing the reader by the file suffix (.wav, .csv, .npz, .mcap,
+    .bag, .db3) or, for a folder, by its ``metadata.yaml`` (a ROS 2 bag).
 
     Parameters
     ----------
@@ -571,17 +577,53 @@ def read_recording(
         Rate of a CSV file without a time column.
     label, run_id : str, optional
         As for the individual readers.
+    topics : sequence of str, optional
+        Topics of a ROS bag to read (:func:`feeler.signals.rosbag.read_rosbag`).
+    resample_hz : float, optional
+        Resample a ROS bag's topics onto an even clock at this rate.
+
+    Raises
+    ------
+    DataError
+        An unknown format, a file the reader refuses, or ``topics`` / ``resample_hz`` given
+        for a file that is no ROS bag.
     """
     p = Path(path)
     suffix = p.suffix.lower()
-    if suffix == ".csv":
+    bag = _is_bag(p, suffix, topics, resample_hz)
+    if not bag and (topics is not None or resample_hz is not None):
+        what = (
+            "a feeler live recording, whose samples are on /samples"
+            if suffix == ".mcap" else f"a {suffix or 'folder'} recording"
+        )
+        if not (suffix == ".mcap" and resample_hz is None and list(topics or ()) == ["/samples"]):
+            raise DataError(
+                f"{p}: topics and resample_hz (--topic, --resample-hz) apply to ROS bags; "
+                f"this is {what}"
+            )
+    if bag:
+        rec = read_rosbag(p, topics=topics, resample_hz=resample_hz, label=label, run_id=run_id)
+        side = labels_path(p)
+        if side.exists():
+            rec = rec.replace(segments=read_labels(side))
+    elif suffix == ".csv":
         return read_csv(p, rate_hz=rate_hz, channels=channels, label=label, run_id=run_id)
-    if suffix == ".wav":
+    elif suffix == ".wav":
         rec = read_wav(p, label=label, run_id=run_id)
     elif suffix == ".npz":
         rec = read_npz(p, label=label, run_id=run_id)
     elif suffix == ".mcap":
         rec = read_mcap(p, label=label, run_id=run_id)
     else:
-        raise DataError(f"{p}: unknown recording format {suffix!r}; expected one of {SUFFIXES}")
+        kinds = (*SUFFIXES, "a ROS 2 bag folder")
+        raise DataError(f"{p}: unknown recording format {suffix!r}; expected one of {kinds}")
     return rec.select(channels)
+
+
+def _is_bag(p: Path, suffix: str, topics: Sequence[str] | None, resample_hz: float | None) -> bool:
+    """Whether ``p`` is read as a ROS bag. An MCAP file that is neither feeler's nor plainly
+    ROS (unreadable) goes to the ROS reader when topics or a resample rate are asked for."""
+    if suffix == ".mcap":
+        kind = mcap_kind(p)
+        return kind == "ros" or (kind is None and (topics is not None or resample_hz is not None))
+    return is_rosbag(p)

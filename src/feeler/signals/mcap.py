@@ -5,7 +5,8 @@ info|convert``) reads ``.mcap`` files through :func:`read_mcap`.
 
 The ``/samples`` topic holds blocks ``{"start_sample", "rate_hz", "channels", "samples"}``
 (JSON). Blocks are put in place by ``start_sample``; a gap (samples the recorder lost) is
-refused rather than silently closed up.
+refused rather than silently closed up. An MCAP file of ROS messages (CDR) is a ROS 2 bag:
+:func:`mcap_kind` tells them apart and :mod:`feeler.signals.rosbag` reads the ROS ones.
 """
 
 from __future__ import annotations
@@ -19,7 +20,37 @@ import numpy as np
 from feeler.errors import DataError
 from feeler.signals.recording import Recording
 
-__all__ = ["read_mcap"]
+__all__ = ["mcap_kind", "read_mcap"]
+
+
+def mcap_kind(path: str | os.PathLike) -> str | None:
+    """What an MCAP file holds: ``"feeler"`` (JSON channels, as ``feeler live --record``
+    writes), ``"ros"`` (CDR or ROS 1 messages, a ROS bag) or ``None`` (unreadable, or no
+    channels).
+
+    The file's summary is read when it has one; otherwise its first channel record decides.
+    """
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+    from mcap.records import Channel
+    from mcap.stream_reader import StreamReader
+
+    try:
+        with open(path, "rb") as fh:
+            summary = make_reader(fh).get_summary()
+            if summary is not None:
+                encodings = {c.message_encoding for c in summary.channels.values()}
+            else:
+                fh.seek(0)
+                first = next((r for r in StreamReader(fh).records if isinstance(r, Channel)), None)
+                encodings = {first.message_encoding} if first is not None else set()
+    except (McapError, OSError, ValueError, EOFError):
+        return None
+    if "json" in encodings:
+        return "feeler"
+    if encodings & {"cdr", "ros1"}:
+        return "ros"
+    return None
 
 
 def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | None = None,
