@@ -1,0 +1,106 @@
+"""ROS bags through the ``feeler`` command: ``dataset info|convert``, ``--data``, ``classify``."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from feeler.cli import main
+from feeler.signals import read_npz
+
+IMU = "sensor_msgs/msg/Imu"
+T0_NS = 1_700_000_000_000_000_000
+
+
+def _clock(n, rate_hz):
+    return T0_NS + np.round(np.arange(n) * 1e9 / rate_hz).astype(np.int64)
+
+
+def _error_line(capsys) -> str:
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("feeler: error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def test_dataset_info_json_of_a_bag(tmp_path, bag_writer, capsys):
+    bag = bag_writer(tmp_path / "drive.bag", {
+        "/imu/data": (IMU, _clock(500, 250.0), np.zeros((500, 6))),
+        "/note": ("std_msgs/msg/String", _clock(2, 1.0), ["a", "b"])}, storage="ros1")
+    out = tmp_path / "info.json"
+    assert main(["dataset", "info", str(bag), "--topic", "/imu/data", "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "drive.bag: 1 run, 2.0 s, 250 Hz" in printed
+    assert "/imu/data (sensor_msgs/msg/Imu): 500 messages, 250 Hz" in printed
+    d = json.loads(out.read_text())
+    assert d["rate_hz"] == pytest.approx(250.0) and d["total_s"] == 2.0 and d["n_runs"] == 1
+    assert d["channels"][0] == "imu/data.angular_velocity.x" and len(d["channels"]) == 6
+    assert d["uneven"] is None
+    assert d["topics"]["/imu/data"]["even"] is True
+    assert d["topics"]["/imu/data"]["n_messages"] == 500
+
+
+def test_uneven_stamps_are_reported_then_refused_then_resampled(tmp_path, bag_writer, capsys):
+    t = _clock(201, 100.0)
+    t[100:] += 40_000_000  # a 50 ms gap
+    ramp = np.tile(((t - T0_NS) * 1e-9)[:, None], (1, 6))
+    bag = bag_writer(tmp_path / "gappy", {"/imu/data": (IMU, t, ramp)}, storage="mcap")
+    out = tmp_path / "info.json"
+    assert main(["dataset", "info", str(bag), "--json", str(out)]) == 0  # the one topic
+    assert "uneven stamps: reading it needs --resample-hz" in capsys.readouterr().out
+    d = json.loads(out.read_text())
+    assert "stamps of topic /imu/data are uneven" in d["uneven"]
+    assert d["rate_hz"] == pytest.approx(100.0) and d["total_s"] == pytest.approx(2.05)
+    assert d["topics"]["/imu/data"]["largest_gap_s"] == pytest.approx(0.05)
+
+    assert main(["dataset", "convert", str(bag), "--out", str(tmp_path / "no")]) == 2
+    assert "gappy: stamps of topic /imu/data are uneven" in _error_line(capsys)
+    assert not (tmp_path / "no").exists()
+
+    assert main(["dataset", "convert", str(bag), "--topic", "/imu/data", "--resample-hz", "200",
+                 "--out", str(tmp_path / "npz")]) == 0
+    (written,) = (tmp_path / "npz").rglob("*.npz")
+    rec = read_npz(written)
+    assert rec.rate_hz == 200.0 and rec.n_samples == 409
+    np.testing.assert_allclose(rec.samples[3], np.arange(409) / 200.0, atol=1e-9)
+
+
+def test_bad_topics_are_one_line_errors(tmp_path, bag_writer, capsys):
+    bag = bag_writer(tmp_path / "run", {
+        "/imu/data": (IMU, _clock(50, 100.0), np.zeros((50, 6))),
+        "/note": ("std_msgs/msg/String", _clock(2, 1.0), ["a", "b"])})
+    assert main(["dataset", "info", str(bag), "--topic", "/imu"]) == 2
+    line = _error_line(capsys)
+    assert "run: no topic /imu; the bag has /imu/data (sensor_msgs/msg/Imu, 50 messages)" in line
+    assert main(["features", "--data", str(bag), "--topic", "/note", "--window-s", "0.1",
+                 "--out", str(tmp_path / "f.csv")]) == 2
+    assert "topic /note has type std_msgs/msg/String" in _error_line(capsys)
+    (tmp_path / "x.bag").write_bytes(b"#ROSBAG V2.0\n" + b"\x01" * 64)
+    assert main(["dataset", "info", str(tmp_path / "x.bag")]) == 2
+    assert "x.bag: cannot read as a ROS bag" in _error_line(capsys)
+
+
+def test_train_on_a_folder_of_bags_and_classify_a_bag(tmp_path, bag_writer, capsys):
+    rng = np.random.default_rng(4)
+    root = tmp_path / "bags"
+    for label, scale in (("smooth", 0.05), ("rough", 1.0)):
+        (root / label).mkdir(parents=True)
+        for i in range(2):
+            vals = rng.normal(0, scale, size=(400, 6))
+            bag_writer(root / label / f"run{i}.bag",
+                       {"/imu/data": (IMU, _clock(400, 100.0), vals)}, storage="ros1")
+    model = tmp_path / "m.skops"
+    assert main(["train", "--data", str(root), "--topic", "/imu/data", "--window-s", "0.5",
+                 "--model", "naive-bayes", "--out", str(model)]) == 0
+    rough = bag_writer(tmp_path / "test", {"/imu/data": (
+        IMU, _clock(300, 100.0), rng.normal(0, 1.0, size=(300, 6)))}, storage="sqlite3")
+    out = tmp_path / "pred.csv"
+    capsys.readouterr()
+    assert main(["classify", str(model), str(rough), "--topic", "/imu/data",
+                 "--out", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 6 and {r["label"] for r in rows} == {"rough"}
