@@ -251,3 +251,15 @@ def test_a_dataset_folder_of_bags(tmp_path, bag_writer):
     assert len(ds) == 1 and ds.rate_hz == 100.0
     with pytest.raises(DataError, match=r"run2: a ROS 2 bag where a class folder belongs"):
         load_dataset(root / "paving")
+
+
+def test_a_label_sidecar_labels_a_bag(tmp_path, bag_writer):
+    from feeler.signals import LabelSegment, write_labels
+
+    path = tmp_path / "cross"
+    _imu_bag(bag_writer, path, "sqlite3", n=400, rate_hz=100.0)
+    write_labels(tmp_path / "cross.labels.csv",
+                 [LabelSegment(0.0, 1.5, "grass"), LabelSegment(1.5, 4.0, "paving")])
+    rec = read_recording(path, topics=["/imu/data"], label="ignored")
+    assert rec.labels == ["grass", "paving"]
+    assert [(s.start_s, s.end_s) for s in rec.segments] == [(0.0, 1.5), (1.5, 4.0)]

@@ -13,14 +13,12 @@ Topics and channels
 Each topic read gives a group of channels named ``<topic>.<field>``, the topic without its
 leading slash and the message field as ROS writes its path:
 
-============================== ==================================================== ============
-message type                   channels (topic ``/imu/data``)                       time axis
-============================== ==================================================== ============
-sensor_msgs/msg/Imu            ``imu/data.angular_velocity.x|y|z`` (rad/s),          header stamp
-                               ``imu/data.linear_acceleration.x|y|z`` (m/s²)
-geometry_msgs/msg/Vector3Stamped ``imu/data.vector.x|y|z``                          header stamp
-std_msgs/msg/Float32MultiArray ``imu/data.data.0``, ``.data.1``, ... (one per element) receive time
-============================== ==================================================== ============
+* ``sensor_msgs/msg/Imu``: ``imu/data.angular_velocity.x|y|z`` (rad/s) and
+  ``imu/data.linear_acceleration.x|y|z`` (m/s²) for the topic ``/imu/data``; the header
+  stamp gives the time.
+* ``geometry_msgs/msg/Vector3Stamped``: ``<topic>.vector.x|y|z``; the header stamp.
+* ``std_msgs/msg/Float32MultiArray``: ``<topic>.data.0``, ``<topic>.data.1``, ... (one per
+  element); the time the bag received the message.
 
 The element count of a ``Float32MultiArray`` topic must stay the same in every message.
 
