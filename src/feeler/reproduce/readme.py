@@ -134,6 +134,28 @@ def distance(root: Path) -> str:
             f"the paper: {line['paper_std_error_mm']['combined']:.2f} mm)")
 
 
+def distance_laws(root: Path) -> str:
+    d = _load(root, "docs/results/distance/cross_law.json")
+    if d is None:
+        return "(no record: run `make results`)"
+    laws = d["laws"]
+    lines = ["", f"| model, trained on | {' | '.join(f'tested on {t}' for t in laws)} |",
+             "|---|" + "---:|" * len(laws)]
+    for model, by_train in d["cells"].items():
+        for train in laws:
+            cells = [f"{by_train[train][test]['mae_mm']:.2f}" for test in laws]
+            lines.append(f"| {model}, {train} | {' | '.join(cells)} |")
+    near = [r for r, mm in zip(d["peak_ratio_by_distance"], d["test_distances_mm"], strict=True)
+            if mm <= 130.0]
+    lines += ["", f"Mean absolute error, mm, on {d['n_test']} held-out contacts (each whisker's "
+              f"own fit), sweep {d['sweep_rad']} rad. Up to 130 mm the elastica's peak is within "
+              f"{100 * (1 - min(near)):.1f} % of the cantilever's; "
+              f"{100 * d['lost_contacts']['train']:.1f} % of the elastica's training contacts "
+              f"and {100 * d['lost_contacts']['test']:.1f} % of its test contacts slip off the "
+              "tip.", ""]
+    return "\n".join(lines)
+
+
 def localization(root: Path) -> str:
     import statistics
 
@@ -229,6 +251,7 @@ RENDERERS: dict[str, Callable[[Path], str]] = {
     "table2": table2,
     "contour": contour,
     "distance": distance,
+    "distance_laws": distance_laws,
     "live": live,
     "localization": localization,
     "accuracy": accuracy,
