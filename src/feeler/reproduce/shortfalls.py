@@ -101,8 +101,10 @@ def crunchbot2011_shortfalls(res: Mapping[str, Any], paper: Mapping[str, Any], *
         ("line", "one straight line per whisker cannot follow the curved deflection–distance law "
          "of a tapered whisker over 60 mm; the paper's whiskers and fit range differ from the "
          "synthetic ones"),
-        ("mechanics", "fits the same tapered-beam law the synthetic whiskers are made from, so "
-         "what it misses is the synthetic noise; on a real whisker expect more"),
+        ("mechanics", "fits the tapered-beam law the synthetic whiskers are made from, so what "
+         "it misses is the synthetic noise; the cross-law table tests it on the independent "
+         "elastica law, but a real whisker's curvature, follicle and friction are in neither "
+         "law: on a real whisker expect more"),
     ):
         d = dist.get(model)
         if d is not None and d["std_error_mm"]["combined"] > want + tolerance_mm:
