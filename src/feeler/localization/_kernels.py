@@ -34,7 +34,7 @@ logger = logging.getLogger(__name__)
 _TINY = 1e-30
 """Belief values below this are set to 0 (float32 subnormals start at 1.2e-38)."""
 
-__all__ = ["foveal_logpost", "loglik_poses", "loglik_table", "multiply_likelihood",
+__all__ = ["encode_observation", "foveal_logpost", "loglik_poses", "loglik_table", "multiply_likelihood",
            "prior_grid_spread"]
 
 
@@ -149,10 +149,15 @@ def foveal_logpost(mu, pinv, us, vs, phis, x0, y0, cell_m, code, contact, distan
     """Log prior × likelihood on the egocentric fovea around ``mu``.
 
     ``out`` (n_u, n_v, n_phi) receives ``-½ Δᵀ P⁻¹ Δ + log L`` (no normalising constant) and
-    ``poses`` (n_u·n_v·n_phi, 3) the world pose of each cell, C order over (u, v, φ).
+    ``poses`` (n_u·n_v·n_phi, 3) the world pose of each cell, C order over (u, v, φ). The
+    table look-up is :func:`_index`'s, split: one cell per ``(u, v)``, one heading bin per φ.
     """
     n_k, n_y, n_x = code.shape
     c, s = math.cos(mu[2]), math.sin(mu[2])
+    n_p = phis.shape[0]
+    ks = np.empty(n_p, dtype=np.int64)
+    for e in range(n_p):
+        ks[e] = int(math.floor((mu[2] + phis[e] + math.pi) * n_k / (2.0 * math.pi) + 0.5)) % n_k
     i = 0
     for a in range(us.shape[0]):
         for b in range(vs.shape[0]):
@@ -162,20 +167,94 @@ def foveal_logpost(mu, pinv, us, vs, phis, x0, y0, cell_m, code, contact, distan
             y = mu[1] + dy
             qxy = pinv[0, 0] * dx * dx + 2.0 * pinv[0, 1] * dx * dy + pinv[1, 1] * dy * dy
             lin = 2.0 * (pinv[0, 2] * dx + pinv[1, 2] * dy)
-            for e in range(phis.shape[0]):
+            fx = math.floor((x - x0) / cell_m)
+            fy = math.floor((y - y0) / cell_m)
+            ix, iy = 0, 0
+            pen = -np.inf
+            if 0 <= fx < n_x and 0 <= fy < n_y:
+                ix, iy = int(fx), int(fy)
+                pen = free[iy, ix]
+            for e in range(n_p):
                 ph = phis[e]
-                th = mu[2] + ph
                 poses[i, 0] = x
                 poses[i, 1] = y
-                poses[i, 2] = th
-                k, iy, ix = _index(x, y, th, x0, y0, cell_m, n_k, n_y, n_x, free)
-                if k >= 0:
+                poses[i, 2] = mu[2] + ph
+                if pen > -np.inf:
                     q = qxy + (lin + pinv[2, 2] * ph) * ph
-                    out[a, b, e] = -0.5 * q + free[iy, ix] + _entry(
-                        code, contact, distance, k, iy, ix, code_lut, wpar, gpar)
+                    out[a, b, e] = -0.5 * q + pen + _entry(
+                        code, contact, distance, ks[e], iy, ix, code_lut, wpar, gpar)
                 else:
                     out[a, b, e] = -np.inf
                 i += 1
+
+
+@_compiled
+def encode_observation(ll, distance, confusion, min_prob, digits, consts, sigma, lut, code_lut,
+                       wpar, gpar):  # pragma: no cover - compiled
+    """:meth:`LikelihoodTables.encode <feeler.localization.tables.LikelihoodTables.encode>`'s
+    arrays: ``lut`` (n_floor, n_tex + 1) by :func:`~feeler.localization.likelihood.texture_log_lut`,
+    ``code_lut`` (n_codes,), ``wpar`` (n_object, 4), ``gpar`` (5,) of the module text.
+
+    ``confusion`` is the model's matrix or (0, 0) for none, ``digits`` (n_codes, n_floor) the
+    texture of each floor whisker per packed code, ``consts`` ``[log p_miss, log(p_false / L),
+    log(1 - p_false), log(1 - p_miss), 1 - p_outlier, p_outlier / L]`` and ``sigma`` the
+    distance σ, m. Returns 0, or -1 when ``confusion`` does not match the textures.
+    """
+    n_floor, n_tex = ll.shape
+    p = np.empty(n_tex)
+    for w in range(n_floor):
+        for t in range(n_tex + 1):
+            lut[w, t] = 0.0
+        reading = True
+        for t in range(n_tex):
+            if math.isnan(ll[w, t]):
+                reading = False
+        if not reading:
+            continue
+        if confusion.shape[0] > 0:
+            if confusion.shape[0] != n_tex:
+                return -1
+            best = 0
+            for t in range(1, n_tex):
+                if ll[w, t] > ll[w, best]:
+                    best = t
+            for t in range(n_tex):
+                p[t] = confusion[t, best]
+        else:
+            top = ll[w, 0]
+            for t in range(1, n_tex):
+                top = max(top, ll[w, t])
+            total = 0.0
+            for t in range(n_tex):
+                p[t] = math.exp(ll[w, t] - top)
+                total += p[t]
+            for t in range(n_tex):
+                p[t] /= total
+        mean = 0.0
+        for t in range(n_tex):
+            p[t] = max(p[t], min_prob)
+            lut[w, t] = math.log(p[t])
+            mean += p[t]
+        lut[w, n_tex] = math.log(mean / n_tex)
+    for c in range(digits.shape[0]):
+        total = 0.0
+        for w in range(n_floor):
+            total += lut[w, digits[c, w]]
+        code_lut[c] = total
+    none = 0.0
+    for w in range(distance.shape[0]):
+        has = not math.isnan(distance[w])
+        wpar[w, 0] = 1.0 if has else 0.0
+        wpar[w, 1] = distance[w] if has else 0.0
+        wpar[w, 2] = consts[0]
+        wpar[w, 3] = consts[1] if has else consts[2]
+        none += wpar[w, 3]
+    gpar[0] = consts[3]
+    gpar[1] = consts[4] / (sigma * math.sqrt(2.0 * math.pi))
+    gpar[2] = consts[5]
+    gpar[3] = 0.5 / sigma**2
+    gpar[4] = none
+    return 0
 
 
 @_compiled

@@ -34,9 +34,10 @@ import math
 import numpy as np
 
 from feeler._validation import check_choice, check_odd, check_real
+from feeler.localization import _fovea_kernels as _fk
 from feeler.localization import _kernels
 from feeler.localization.base import LocalizationFilter, _as_cov, register
-from feeler.localization.motion import MotionNoise, propagate_gaussian
+from feeler.localization.motion import MotionNoise
 from feeler.localization.tables import EncodedObservation, LikelihoodTables
 from feeler.sim.kinematics import wrap_angle
 
@@ -172,24 +173,44 @@ class FovealFilter(LocalizationFilter):
         self.mean_: np.ndarray | None = None
         self.cov_: np.ndarray | None = None
         self.last_logpost_: np.ndarray | None = None
+        # the compiled step's constant inputs and scratch (see _fovea_kernels)
+        m, f, n = self.motion, self.fovea, self.fovea.n_cells
+        self._noise = np.array([m.trans_per_m, m.lateral_per_m, m.rot_per_rad,
+                                m.drift_rad_per_m, m.min_trans_m, m.min_rot_rad])
+        self._grid = np.linspace(-1.0, 1.0, n)
+        self._fixed = np.stack([f.us, f.vs, f.phis])
+        self._extra = np.empty((0, 0)) if self.extra_cov is None else self.extra_cov
+        self._floor_L = (np.linalg.cholesky(f.fovea_cov) if self.covariance == "fovea"
+                         else np.empty((0, 0)))
+        self._expo = np.empty((2, n**3))
+        self._geo = np.empty((6, n**2))
 
     def _reset(self, pose, cov) -> None:
         self.mean_, self.cov_ = pose, cov
         self.last_logpost_ = None
 
     def _predict(self, delta) -> None:
-        self.mean_, self.cov_ = propagate_gaussian(self.mean_, self.cov_, delta, self.motion)
+        # propagate_gaussian, compiled
+        mean, cov = np.empty(3), np.empty((3, 3))
+        _fk.propagate(self.mean_, self.cov_, delta, self._noise, mean, cov)
+        self.mean_, self.cov_ = mean, cov
 
     def _update(self, observation) -> None:
-        enc = self.tables.encode(observation)
-        logpost, poses = fovea_posterior(self.mean_, self.cov_, self.tables, enc, self.fovea)
+        # fovea_posterior, then fit_mode with quantisation_cov (and inflate), compiled
+        t, f, n = self.tables, self.fovea, self.fovea.n_cells
+        enc = t.encode(observation)
+        logpost = np.empty((n, n, n))
+        imax = _fk.fovea_pass(self.mean_, self.cov_, f.n_sigma or 0.0, f._half, self._grid,
+                              self._fixed, t.origin_xy_m[0], t.origin_xy_m[1], t.cell_m, t.code,
+                              t.contact, t.distance_m, t.log_prior, enc.code_lut, enc.wpar,
+                              enc.gpar, logpost, self._expo, self._geo)
         self.last_logpost_ = logpost
-        if not np.isfinite(logpost).any():
+        if imax < 0:  # the whole fovea off free space: keep the prior
             return
-        mode, cov, _ = fit_mode(logpost, poses, quantisation_cov(self.fovea, self.mean_,
-                                                                 self.cov_, self.extra_cov))
-        if self.covariance == "fovea":
-            cov = inflate(cov, self.fovea.fovea_cov)
+        np.exp(self._expo, out=self._expo)
+        mode, cov = np.empty(3), np.empty((3, 3))
+        _fk.fovea_fit(self._expo, self._geo, imax, self.cov_, self._extra, self._floor_L, mode,
+                      cov)
         self.mean_, self.cov_ = mode, cov
 
     def estimate(self) -> tuple[np.ndarray, np.ndarray]:

@@ -33,6 +33,7 @@ unless :attr:`ObservationModel.table_sigma_m` is given.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass
@@ -42,15 +43,13 @@ import numpy as np
 from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
 from feeler.localization import _kernels
-from feeler.localization.likelihood import ObservationModel, texture_log_lut
+from feeler.localization.likelihood import ObservationModel
 from feeler.sim.tactile import CRUNCHBOT_LAYOUT, TactileObservation, WhiskerLayout
 from feeler.world.world import World
 
 __all__ = ["EncodedObservation", "LikelihoodTables"]
 
 logger = logging.getLogger(__name__)
-
-_SQRT_2PI = math.sqrt(2.0 * math.pi)
 
 
 @dataclass(frozen=True, eq=False)
@@ -331,6 +330,19 @@ class LikelihoodTables:
         return out
 
     # ------------------------------------------------------------------ likelihood
+    @functools.cached_property
+    def _encoding(self) -> tuple[np.ndarray, float, np.ndarray]:
+        """What :meth:`encode` needs of the model: ``consts`` (see
+        :func:`~feeler.localization._kernels.encode_observation`), :attr:`table_sigma_m` and
+        the confusion matrix ((0, 0) for none)."""
+        m, length = self.model, self.layout.whisker_length_m
+        consts = np.array([math.log(m.p_miss), math.log(m.p_false / length),
+                           math.log1p(-m.p_false), math.log1p(-m.p_miss), 1.0 - m.p_outlier,
+                           m.p_outlier / length])
+        conf = np.empty((0, 0)) if m.confusion is None else np.ascontiguousarray(
+            m.confusion, dtype=float)
+        return consts, self.table_sigma_m, conf
+
     def encode(self, observation: TactileObservation) -> EncodedObservation:
         """Check an observation against the tables and encode it for the compiled loops."""
         if not isinstance(observation, TactileObservation):
@@ -352,24 +364,20 @@ class LikelihoodTables:
                     f"{self.textures}"
                 )
             ll = ll[:, [observation.textures.index(t) for t in self.textures]]
-        lut = texture_log_lut(ll, m)
-        code_lut = lut[np.arange(lay.n_floor), self.code_digits].sum(axis=1)
-        sigma = math.sqrt(observation.distance_sigma_m**2 + self.table_sigma_m**2)
-        length = lay.whisker_length_m
-        d = observation.distance_m
-        has = ~np.isnan(d)
+        consts, table_sigma, confusion = self._encoding
+        sigma = math.sqrt(observation.distance_sigma_m**2 + table_sigma**2)
+        n_tex = ll.shape[1]
+        lut = np.empty((lay.n_floor, n_tex + 1))
+        code_lut = np.empty(self.code_digits.shape[0])
         wpar = np.empty((lay.n_object, 4))
-        wpar[:, 0] = has
-        wpar[:, 1] = np.where(has, d, 0.0)
-        wpar[:, 2] = math.log(m.p_miss)
-        wpar[:, 3] = np.where(has, math.log(m.p_false / length), math.log1p(-m.p_false))
-        gpar = np.array([
-            math.log1p(-m.p_miss),
-            (1.0 - m.p_outlier) / (sigma * _SQRT_2PI),
-            m.p_outlier / length,
-            0.5 / sigma**2,
-            wpar[:, 3].sum(),
-        ])
+        gpar = np.empty(5)
+        if _kernels.encode_observation(ll, observation.distance_m, confusion, m.min_prob,
+                                       self.code_digits, consts, sigma, lut, code_lut, wpar,
+                                       gpar) < 0:
+            raise ParameterError(  # the message of texture_log_lut, the specification
+                f"confusion is {confusion.shape[0]}×{confusion.shape[0]} but the observation "
+                f"has {n_tex} textures"
+            )
         return EncodedObservation(lut, code_lut, wpar, gpar, sigma)
 
     def log_likelihood_bound(self, observation: TactileObservation | EncodedObservation) -> float:
