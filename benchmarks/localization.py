@@ -5,12 +5,18 @@ Measured side by side in one run on the default arena (``make_arena(rng=default_
 
 1. **foveal step** -- ``FovealFilter.predict`` + ``update`` (11 × 11 × 11 = 1331 cells, 6
    observations: 2 floor + 4 object whiskers), and its core ``fovea_posterior`` alone;
-2. **per-cell Python loops** of the same maths, for each of the 1331 cells: the egocentric
-   pose, the prior's quadratic form and the six observation terms from the tables. Two
-   baselines: *PythonRobotics style* (its histogram filter's ``calc_gaussian_observation_pdf``:
-   a ``scipy.stats.norm.pdf`` call per cell and contact, numpy scalars) -- the baseline the
-   ≥ 500× per cell-observation goal names -- and a *lean loop* (``math`` on Python floats, the
-   fastest plain Python we could write), reported beside it. Both are checked equal to feeler's;
+2. **per-cell Python loops** of the same maths, two of each: the **whole step** (the
+   prediction by ``propagate_gaussian``, then for each of the 1331 cells the egocentric pose,
+   the prior's quadratic form and the six observation terms from the tables, then the
+   update's fit: normalisation, mode, spread about the mode, and the quantisation covariance
+   from the prior alone weighted per cell) -- compared with the foveal step, the ratio the
+   ≥ 500× per cell-observation goal names -- and the **posterior alone** (the loop stopped
+   after the per-cell log posterior), compared with ``fovea_posterior``. Each in two styles:
+   *PythonRobotics style* (its histogram filter's ``calc_gaussian_observation_pdf``: a
+   ``scipy.stats.norm.pdf`` call per cell and contact, numpy scalars, ``np.exp`` and
+   ``np.outer`` per cell) -- the baseline the goal names -- and a *lean loop* (``math`` on
+   Python floats, the fastest plain Python we could write), reported beside it. All four are
+   checked equal to feeler's (log posterior per cell; the step's mode and covariance);
 3. **particle filter**, 1000 particles, ``predict`` + ``update`` per step;
 4. **histogram filter** over the whole arena, 2 cm × 2 cm × 64 headings (about 1 M cells),
    ``predict`` + ``update`` per step, and ``estimate`` alone.
@@ -47,7 +53,9 @@ from feeler.localization import (
     MotionNoise,
     fovea_posterior,
     make_filter,
+    propagate_gaussian,
 )
+from feeler.sim.kinematics import wrap_angle
 from feeler.sim.tactile import CRUNCHBOT_LAYOUT, TactileObservation
 from feeler.world.arena import make_arena
 
@@ -68,15 +76,15 @@ def observation(tables: LikelihoodTables, pose: np.ndarray, rng) -> TactileObser
     return TactileObservation(ll, d[0] + rng.normal(0, 0.005, 4), tables.textures)
 
 
-def loop_fovea(tables, enc, mean, cov, fovea) -> list[float]:
-    """The plain per-cell loop: log prior × likelihood at each of the fovea's cells."""
-    pinv = np.linalg.inv(cov).tolist()
+def _lean_cells(tables, enc, mean, pinv, fovea, const, keep):
+    """Lean per-cell loop: log prior × likelihood per cell, and with ``keep`` each cell's
+    pose, offset from ``mean`` and prior quadratic form (what the fit needs)."""
     x0, y0 = tables.origin_xy_m
     cell, n_k = tables.cell_m, tables.n_headings
     code, contact, dist, prior = tables.code, tables.contact, tables.distance_m, tables.log_prior
     lut, wpar, g = enc.code_lut, enc.wpar.tolist(), enc.gpar.tolist()
     mx, my, mt = (float(v) for v in mean)
-    out = []
+    out, cells = [], []
     for u in fovea.us.tolist():
         for v in fovea.vs.tolist():
             for ph in fovea.phis.tolist():
@@ -99,24 +107,65 @@ def loop_fovea(tables, enc, mean, cov, fovea) -> list[float]:
                             total += wpar[w][2]
                     else:
                         total += wpar[w][3]
-                out.append(total)
-    return out
+                out.append(total - const)
+                if keep:
+                    cells.append(((mx + dx, my + dy, mt + ph), d, q))
+    return out, cells
 
 
-def robotics_fovea(tables, enc, mean, cov, fovea) -> list[float]:
-    """The PythonRobotics-style loop: numpy scalars and ``scipy.stats.norm.pdf`` per term."""
-    pinv = np.linalg.inv(cov)
+def _lean_spread(weights, vectors, about):
+    """``Σ w (x - about)(x - about)ᵀ / Σ w`` over Python tuples, as a 3 × 3 list."""
+    total = sum(weights)
+    s = [[0.0] * 3 for _ in range(3)]
+    for w, x in zip(weights, vectors, strict=True):
+        d = [x[0] - about[0], x[1] - about[1], x[2] - about[2]]
+        for i in range(3):
+            for j in range(3):
+                s[i][j] += w * d[i] * d[j]
+    return [[s[i][j] / total for j in range(3)] for i in range(3)]
+
+
+def loop_fovea(tables, enc, mean, cov, fovea) -> list[float]:
+    """The plain per-cell loop: log posterior at each of the fovea's cells."""
+    const = 0.5 * (3 * math.log(2 * math.pi) + np.linalg.slogdet(cov)[1])
+    return _lean_cells(tables, enc, mean, np.linalg.inv(cov).tolist(), fovea, const, False)[0]
+
+
+def loop_step(tables, enc, mean, cov, delta, motion, fovea):
+    """The plain per-cell loop of a whole foveal step: prediction, log posterior per cell,
+    normalisation, mode, spread about the mode and the quantisation covariance (the prior
+    alone on the grid). Returns ``(log posterior list, mode, cov)``."""
+    mean, cov = propagate_gaussian(mean, cov, delta, motion)
+    const = 0.5 * (3 * math.log(2 * math.pi) + np.linalg.slogdet(cov)[1])
+    logp, cells = _lean_cells(tables, enc, mean, np.linalg.inv(cov).tolist(), fovea, const, True)
+    best = max(range(len(logp)), key=logp.__getitem__)
+    top = logp[best]
+    mode = cells[best][0]
+    spread = _lean_spread([math.exp(lp - top) for lp in logp], [c[0] for c in cells], mode)
+    q0 = min(c[2] for c in cells)
+    grid = _lean_spread([math.exp(-0.5 * (c[2] - q0)) for c in cells], [c[1] for c in cells],
+                        (0.0, 0.0, 0.0))
+    missed = cov - np.array(grid)
+    vals, vecs = np.linalg.eigh(0.5 * (missed + missed.T))
+    new = np.array(spread) + (vecs * np.maximum(vals, 0.0)) @ vecs.T
+    return logp, np.array([mode[0], mode[1], wrap_angle(mode[2])]), 0.5 * (new + new.T)
+
+
+def _robotics_cells(tables, enc, mean, pinv, fovea, const, keep):
+    """PythonRobotics-style per-cell loop: numpy scalars and ``scipy.stats.norm.pdf`` per
+    term; with ``keep`` each cell's pose, offset and prior quadratic form too."""
     x0, y0 = tables.origin_xy_m
     sigma = enc.sigma_m
     m = tables.model
     length = tables.layout.whisker_length_m
-    out = []
+    out, cells = [], []
     for u in fovea.us:
         for v in fovea.vs:
             for ph in fovea.phis:
                 d = np.array([np.cos(mean[2]) * u - np.sin(mean[2]) * v,
                               np.sin(mean[2]) * u + np.cos(mean[2]) * v, ph])
-                total = -0.5 * d @ pinv @ d
+                q = d @ pinv @ d
+                total = -0.5 * q
                 ix = int(np.floor((mean[0] + d[0] - x0) / tables.cell_m))
                 iy = int(np.floor((mean[1] + d[1] - y0) / tables.cell_m))
                 k = int(np.floor((mean[2] + ph + np.pi) / tables.heading_bin_rad + 0.5))
@@ -136,8 +185,42 @@ def robotics_fovea(tables, enc, mean, cov, fovea) -> list[float]:
                         pdf = norm.pdf(do - de, 0.0, sigma)
                         total += np.log((1 - m.p_miss) * ((1 - m.p_outlier) * pdf
                                                           + m.p_outlier / length))
-                out.append(float(total))
-    return out
+                out.append(float(total - const))
+                if keep:
+                    cells.append((mean + d, d, q))
+    return out, cells
+
+
+def robotics_fovea(tables, enc, mean, cov, fovea) -> list[float]:
+    """The PythonRobotics-style loop: log posterior at each of the fovea's cells."""
+    const = 0.5 * (3 * np.log(2 * np.pi) + np.linalg.slogdet(cov)[1])
+    return _robotics_cells(tables, enc, mean, np.linalg.inv(cov), fovea, const, False)[0]
+
+
+def robotics_step(tables, enc, mean, cov, delta, motion, fovea):
+    """The PythonRobotics-style loop of a whole foveal step (see :func:`loop_step`): numpy
+    scalars, ``np.exp`` per weight and ``np.outer`` per cell, normalised like its histogram
+    filter's ``normalize_probability``."""
+    mean, cov = propagate_gaussian(mean, cov, delta, motion)
+    const = 0.5 * (3 * np.log(2 * np.pi) + np.linalg.slogdet(cov)[1])
+    logp, cells = _robotics_cells(tables, enc, mean, np.linalg.inv(cov), fovea, const, True)
+    best = int(np.argmax(logp))
+    mode = cells[best][0]
+    w = [np.exp(lp - logp[best]) for lp in logp]
+    total = sum(w)
+    spread = np.zeros((3, 3))
+    for wi, (x, _, _) in zip(w, cells, strict=True):
+        spread += wi / total * np.outer(x - mode, x - mode)
+    q0 = min(c[2] for c in cells)
+    wp = [np.exp(-0.5 * (c[2] - q0)) for c in cells]
+    total = sum(wp)
+    grid = np.zeros((3, 3))
+    for wi, (_, d, _) in zip(wp, cells, strict=True):
+        grid += wi / total * np.outer(d, d)
+    missed = cov - grid
+    vals, vecs = np.linalg.eigh(0.5 * (missed + missed.T))
+    new = spread + (vecs * np.maximum(vals, 0.0)) @ vecs.T
+    return logp, np.array([mode[0], mode[1], wrap_angle(mode[2])]), 0.5 * (new + new.T)
 
 
 def timed(fns: dict, repeats: int) -> dict[str, list[float]]:
@@ -167,15 +250,32 @@ def run(repeats: int, seed: int, steps: int) -> dict:
     grid = make_filter("grid", tables, motion).reset(seed)
     enc = tables.encode(obs)
     mean, cov = fov.estimate()
-    # agreement: the loop and the compiled fovea give the same log posterior (up to the
-    # constant normaliser fovea_posterior adds)
+    # agreement, posterior alone: the loops and the compiled fovea give the same log posterior
     ref = np.array(loop_fovea(tables, enc, mean, cov, fov.fovea))
     got, _ = fovea_posterior(mean, cov, tables, enc, fov.fovea)
-    const = -0.5 * (3 * math.log(2 * math.pi) + np.linalg.slogdet(cov)[1])
     finite = np.isfinite(ref)
-    np.testing.assert_allclose(got.ravel()[finite] - const, ref[finite], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(got.ravel()[finite], ref[finite], rtol=1e-9, atol=1e-9)
     ref2 = np.array(robotics_fovea(tables, enc, mean, cov, fov.fovea))
     np.testing.assert_allclose(ref2[finite], ref[finite], rtol=1e-6, atol=1e-6)
+    # agreement, whole step: the loops' prediction + update is the filter's
+    fov.predict(delta).update(obs)
+    step_mean, step_cov = fov.estimate()
+    step_logpost = fov.last_logpost_.ravel()
+    fov.mean_, fov.cov_ = mean, cov
+    agreement = {}
+    for name, fn in (("lean", loop_step), ("robotics", robotics_step)):
+        lp, mode, c = fn(tables, enc, mean, cov, delta, motion, fov.fovea)
+        lp = np.array(lp)
+        ok = np.isfinite(lp)
+        np.testing.assert_array_equal(ok, np.isfinite(step_logpost))
+        np.testing.assert_allclose(step_logpost[ok], lp[ok], rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(step_mean, mode, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(step_cov, c, rtol=1e-9, atol=1e-15)
+        agreement[name] = {
+            "logpost_max_abs_diff": float(np.abs(step_logpost[ok] - lp[ok]).max()),
+            "mode_max_abs_diff": float(np.abs(step_mean - mode).max()),
+            "cov_max_rel_diff": float((np.abs(step_cov - c) / np.abs(c).max()).max()),
+        }
 
     def fov_step():
         fov.predict(delta)
@@ -187,6 +287,10 @@ def run(repeats: int, seed: int, steps: int) -> dict:
         "fovea_posterior": (lambda: fovea_posterior(mean, cov, tables, enc, fov.fovea), steps),
         "python_loop": (lambda: loop_fovea(tables, enc, mean, cov, fov.fovea), 2),
         "robotics_loop": (lambda: robotics_fovea(tables, enc, mean, cov, fov.fovea), 1),
+        "python_step_loop": (
+            lambda: loop_step(tables, enc, mean, cov, delta, motion, fov.fovea), 2),
+        "robotics_step_loop": (
+            lambda: robotics_step(tables, enc, mean, cov, delta, motion, fov.fovea), 1),
         "particle_step": (lambda: (pf.predict(delta), pf.update(obs)), steps),
         "grid_step": (lambda: (grid.predict(delta), grid.update(obs)), max(3, steps // 50)),
         "grid_estimate": (grid.estimate, max(3, steps // 50)),
@@ -196,10 +300,7 @@ def run(repeats: int, seed: int, steps: int) -> dict:
            for k, v in times.items()}
     n_cell_obs = fov.fovea.n_cells**3 * 6
     best = {k: v["best_ms"] for k, v in res.items()}
-    ratio_kernel = best["robotics_loop"] / best["fovea_posterior"]
-    ratio_step = best["robotics_loop"] / best["foveal_step"]
-    lean_step = best["python_loop"] / best["foveal_step"]
-    lean_kernel = best["python_loop"] / best["fovea_posterior"]
+    ratio_step = best["robotics_step_loop"] / best["foveal_step"]
     return {
         "tables": {"shape": list(tables.shape), "cell_m": tables.cell_m, "build_s": build_s,
                    "free_fraction": float(tables.free.mean())},
@@ -207,11 +308,15 @@ def run(repeats: int, seed: int, steps: int) -> dict:
         "cell_observations_per_step": n_cell_obs,
         "ns_per_cell_observation": {k: best[k] * 1e6 / n_cell_obs
                                     for k in ("foveal_step", "fovea_posterior", "python_loop",
-                                              "robotics_loop")},
-        "ratio_loop_to_fovea_posterior": ratio_kernel,
-        "ratio_loop_to_foveal_step": ratio_step,
-        "ratio_lean_loop_to_fovea_posterior": lean_kernel,
-        "ratio_lean_loop_to_foveal_step": lean_step,
+                                              "robotics_loop", "python_step_loop",
+                                              "robotics_step_loop")},
+        "ratios": {
+            "step": {"robotics": ratio_step,
+                     "lean": best["python_step_loop"] / best["foveal_step"]},
+            "posterior": {"robotics": best["robotics_loop"] / best["fovea_posterior"],
+                          "lean": best["python_loop"] / best["fovea_posterior"]},
+        },
+        "agreement_with_foveal_step": agreement,
         "goals": {
             "foveal_step_ms": [best["foveal_step"], best["foveal_step"] <= GOALS["foveal_step_ms"]],
             "ratio_per_cell_observation": [ratio_step,
@@ -241,27 +346,48 @@ def render_markdown(report: dict) -> str:
         "|---|---:|---:|",
     ]
     labels = {
-        "foveal_step": "foveal step (predict + update, 1331 cells, 6 observations)",
-        "fovea_posterior": "fovea posterior alone (compiled)",
-        "robotics_loop": "per-cell Python loop, PythonRobotics style (norm.pdf per term)",
-        "python_loop": "per-cell Python loop, lean (math on floats)",
+        "foveal_step": "foveal step, feeler (predict + update, 1331 cells, 6 observations)",
+        "robotics_step_loop": "whole step as a per-cell Python loop, PythonRobotics style",
+        "python_step_loop": "whole step as a per-cell Python loop, lean",
+        "fovea_posterior": "fovea posterior alone, feeler (compiled)",
+        "robotics_loop": "posterior alone as a per-cell Python loop, PythonRobotics style",
+        "python_loop": "posterior alone as a per-cell Python loop, lean",
         "particle_step": "particle filter step, 1000 particles",
         "grid_step": "histogram filter step, 2 cm × 64 headings",
         "grid_estimate": "histogram filter estimate",
     }
     for k, label in labels.items():
         lines.append(f"| {label} | {t[k]['best_ms']:.3f} | {t[k]['median_ms']:.3f} |")
-    ns = r["ns_per_cell_observation"]
+    ns, q = r["ns_per_cell_observation"], r["ratios"]
+    agree = r["agreement_with_foveal_step"]
     lines += [
         "",
-        f"Per cell-observation ({r['cell_observations_per_step']} per foveal step): "
-        f"PythonRobotics-style loop {ns['robotics_loop']:.0f} ns, lean loop "
-        f"{ns['python_loop']:.0f} ns, foveal step {ns['foveal_step']:.1f} ns, compiled "
-        f"posterior {ns['fovea_posterior']:.1f} ns. Against the PythonRobotics-style loop: "
-        f"**{r['ratio_loop_to_foveal_step']:.0f}×** (whole step), "
-        f"{r['ratio_loop_to_fovea_posterior']:.0f}× (posterior alone); against the lean loop: "
-        f"{r['ratio_lean_loop_to_foveal_step']:.0f}× and "
-        f"{r['ratio_lean_loop_to_fovea_posterior']:.0f}×.",
+        "What each ratio compares (per cell-observation, "
+        f"{r['cell_observations_per_step']} per foveal step):",
+        "",
+        "- **whole step vs whole-step loop** (the goal): feeler's `FovealFilter.predict` + "
+        "`update` against a plain Python loop doing the same step's maths -- the prediction "
+        "(`propagate_gaussian`), then per cell the prior's quadratic form and the six "
+        "observation terms, then the normalisation, the mode, the spread about the mode and "
+        "the quantisation covariance (the prior alone on the grid, weighted per cell). "
+        f"PythonRobotics style ({ns['robotics_step_loop']:.0f} ns; numpy scalars, "
+        "`scipy.stats.norm.pdf` per contact term, `np.exp` and `np.outer` per cell): "
+        f"**{q['step']['robotics']:.0f}×**; lean loop ({ns['python_step_loop']:.0f} ns; "
+        f"`math` on Python floats): {q['step']['lean']:.0f}×. feeler's step: "
+        f"{ns['foveal_step']:.1f} ns.",
+        "- **posterior vs posterior loop**: `fovea_posterior` (compiled) against the same "
+        "loops stopped after the per-cell log posterior: PythonRobotics style "
+        f"({ns['robotics_loop']:.0f} ns) {q['posterior']['robotics']:.0f}×, lean "
+        f"({ns['python_loop']:.0f} ns) {q['posterior']['lean']:.0f}×; feeler "
+        f"{ns['fovea_posterior']:.1f} ns.",
+        "",
+        "The loops' results are checked against feeler's before timing: the whole-step loops "
+        "give the filter's mode (largest difference "
+        f"{max(a['mode_max_abs_diff'] for a in agree.values()):.1g}), its covariance "
+        f"({max(a['cov_max_rel_diff'] for a in agree.values()):.1g} of its largest entry) and "
+        "its log posterior per cell (PythonRobotics style "
+        f"{agree['robotics']['logpost_max_abs_diff']:.1g}, lean "
+        f"{agree['lean']['logpost_max_abs_diff']:.1g}).",
         "",
         "## Goals",
         "",

@@ -253,35 +253,45 @@ def fovea_fit(expo, geo, imax, P, extra, floor_L, mode_out, cov_out):  # pragma:
     n_p = expo.shape[1] // n
     jm, em = imax // n_p, imax % n_p
     mx, my, mt = geo[0, jm], geo[1, jm], geo[4, em]
-    sp = np.zeros(6)  # posterior: Σ w d dᵀ (xx, xy, xt, yy, yt, tt) about the mode
-    sq = np.zeros(6)  # prior alone: the same about the grid's centre
-    tp = 0.0
-    tq = 0.0
+    # Σ w d dᵀ factored: the (u, v) offsets are constant along φ, so per (u, v) only the
+    # sums Σ w, Σ w φ, Σ w φ² over φ (posterior: heading offsets from the mode's) are needed
+    q_xx = q_xy = q_xt = q_yy = q_yt = q_tt = q_w = 0.0  # prior alone, about the centre
+    p_xx = p_xy = p_xt = p_yy = p_yt = p_tt = p_w = 0.0  # posterior, about the mode
     i = 0
     for j in range(n):
-        ex, ey = geo[0, j] - mx, geo[1, j] - my
-        dx, dy = geo[2, j], geo[3, j]
+        w0 = w1 = w2 = 0.0
+        v0 = v1 = v2 = 0.0
         for e in range(n_p):
             wq = expo[0, i]
             ph = geo[5, e]
-            tq += wq
-            sq[0] += wq * dx * dx
-            sq[1] += wq * dx * dy
-            sq[2] += wq * dx * ph
-            sq[3] += wq * dy * dy
-            sq[4] += wq * dy * ph
-            sq[5] += wq * ph * ph
+            w0 += wq
+            w1 += wq * ph
+            w2 += wq * ph * ph
             w = expo[1, i]
-            if w > 0.0:
-                et = geo[4, e] - mt
-                tp += w
-                sp[0] += w * ex * ex
-                sp[1] += w * ex * ey
-                sp[2] += w * ex * et
-                sp[3] += w * ey * ey
-                sp[4] += w * ey * et
-                sp[5] += w * et * et
+            et = geo[4, e] - mt
+            v0 += w
+            v1 += w * et
+            v2 += w * et * et
             i += 1
+        dx, dy = geo[2, j], geo[3, j]
+        q_w += w0
+        q_xx += w0 * dx * dx
+        q_xy += w0 * dx * dy
+        q_yy += w0 * dy * dy
+        q_xt += w1 * dx
+        q_yt += w1 * dy
+        q_tt += w2
+        ex, ey = geo[0, j] - mx, geo[1, j] - my
+        p_w += v0
+        p_xx += v0 * ex * ex
+        p_xy += v0 * ex * ey
+        p_yy += v0 * ey * ey
+        p_xt += v1 * ex
+        p_yt += v1 * ey
+        p_tt += v2
+    sq = np.array([q_xx, q_xy, q_xt, q_yy, q_yt, q_tt])
+    sp = np.array([p_xx, p_xy, p_xt, p_yy, p_yt, p_tt])
+    tq, tp = q_w, p_w
     idx = ((0, 1, 2), (1, 3, 4), (2, 4, 5))
     add = np.empty((3, 3))
     if extra.shape[0] == 3:
