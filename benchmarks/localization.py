@@ -16,7 +16,10 @@ Measured side by side in one run on the default arena (``make_arena(rng=default_
    ``scipy.stats.norm.pdf`` call per cell and contact, numpy scalars, ``np.exp`` and
    ``np.outer`` per cell) -- the baseline the goal names -- and a *lean loop* (``math`` on
    Python floats, the fastest plain Python we could write), reported beside it. All four are
-   checked equal to feeler's (log posterior per cell; the step's mode and covariance);
+   checked equal to feeler's (log posterior per cell; the step's mode and covariance). The
+   goal's observation (at a free pose drawn with the seed) reports no contact; the step and
+   its whole-step loops are timed again beside a wall (two object whiskers touching), where
+   the contact terms' Gaussians are evaluated;
 3. **particle filter**, 1000 particles, ``predict`` + ``update`` per step;
 4. **histogram filter** over the whole arena, 2 cm × 2 cm × 64 headings (about 1 M cells),
    ``predict`` + ``update`` per step, and ``estimate`` alone.
@@ -234,30 +237,21 @@ def timed(fns: dict, repeats: int) -> dict[str, list[float]]:
     return times
 
 
-def run(repeats: int, seed: int, steps: int) -> dict:
-    rng = np.random.default_rng(seed)
-    arena = make_arena(rng=np.random.default_rng(seed))
-    t0 = time.perf_counter()
-    tables = LikelihoodTables.from_arena(arena, CRUNCHBOT_LAYOUT, cell_m=0.02, n_headings=64)
-    build_s = time.perf_counter() - t0
-    motion = MotionNoise()
-    truth = tables.sample_free(1, rng)[0]
-    obs = observation(tables, truth, rng)
-    delta = np.array([0.01, 0.0, 0.01])
-    fov = make_filter("foveal", tables, motion).reset(seed, pose=truth, cov=np.diag(
-        [0.05, 0.05, 0.1]) ** 2)
-    pf = make_filter("particle", tables, motion, n_particles=1000).reset(seed, pose=truth)
-    grid = make_filter("grid", tables, motion).reset(seed)
-    enc = tables.encode(obs)
+def contact_use(tables, enc, poses) -> dict:
+    """How much of the contact model an observation exercises on a fovea: the terms pairing a
+    reported contact with an expected one are the only ones with a Gaussian."""
+    k, iy, ix, _ = tables.index(poses)
+    bits = tables.contact[k, iy, ix].astype(int)
+    reported = np.flatnonzero(enc.wpar[:, 0] > 0.5)
+    return {"contacts_reported": int(reported.size),
+            "object_terms": int(poses.shape[0] * tables.layout.n_object),
+            "matched_contact_terms": int(sum(((bits >> w) & 1).sum() for w in reported))}
+
+
+def check_step(fov, obs, delta, motion) -> dict:
+    """The whole-step loops give the filter's step (log posterior, mode, covariance)."""
+    tables, enc = fov.tables, fov.tables.encode(obs)
     mean, cov = fov.estimate()
-    # agreement, posterior alone: the loops and the compiled fovea give the same log posterior
-    ref = np.array(loop_fovea(tables, enc, mean, cov, fov.fovea))
-    got, _ = fovea_posterior(mean, cov, tables, enc, fov.fovea)
-    finite = np.isfinite(ref)
-    np.testing.assert_allclose(got.ravel()[finite], ref[finite], rtol=1e-9, atol=1e-9)
-    ref2 = np.array(robotics_fovea(tables, enc, mean, cov, fov.fovea))
-    np.testing.assert_allclose(ref2[finite], ref[finite], rtol=1e-6, atol=1e-6)
-    # agreement, whole step: the loops' prediction + update is the filter's
     fov.predict(delta).update(obs)
     step_mean, step_cov = fov.estimate()
     step_logpost = fov.last_logpost_.ravel()
@@ -276,14 +270,57 @@ def run(repeats: int, seed: int, steps: int) -> dict:
             "mode_max_abs_diff": float(np.abs(step_mean - mode).max()),
             "cov_max_rel_diff": float((np.abs(step_cov - c) / np.abs(c).max()).max()),
         }
+    return agreement
 
-    def fov_step():
-        fov.predict(delta)
-        fov.update(obs)
-        fov.mean_, fov.cov_ = mean, cov  # stay put: every step evaluates the same fovea
+
+def run(repeats: int, seed: int, steps: int) -> dict:
+    rng = np.random.default_rng(seed)
+    arena = make_arena(rng=np.random.default_rng(seed))
+    t0 = time.perf_counter()
+    tables = LikelihoodTables.from_arena(arena, CRUNCHBOT_LAYOUT, cell_m=0.02, n_headings=64)
+    build_s = time.perf_counter() - t0
+    motion = MotionNoise()
+    truth = tables.sample_free(1, rng)[0]
+    obs = observation(tables, truth, rng)
+    delta = np.array([0.01, 0.0, 0.01])
+    start_cov = np.diag([0.05, 0.05, 0.1]) ** 2
+    fov = make_filter("foveal", tables, motion).reset(seed, pose=truth, cov=start_cov)
+    pf = make_filter("particle", tables, motion, n_particles=1000).reset(seed, pose=truth)
+    grid = make_filter("grid", tables, motion).reset(seed)
+    enc = tables.encode(obs)
+    mean, cov = fov.estimate()
+    # agreement, posterior alone: the loops and the compiled fovea give the same log posterior
+    ref = np.array(loop_fovea(tables, enc, mean, cov, fov.fovea))
+    got, poses = fovea_posterior(mean, cov, tables, enc, fov.fovea)
+    finite = np.isfinite(ref)
+    np.testing.assert_allclose(got.ravel()[finite], ref[finite], rtol=1e-9, atol=1e-9)
+    ref2 = np.array(robotics_fovea(tables, enc, mean, cov, fov.fovea))
+    np.testing.assert_allclose(ref2[finite], ref[finite], rtol=1e-6, atol=1e-6)
+    agreement = check_step(fov, obs, delta, motion)
+    # the same step beside a wall: the first sampled free pose where at least two object
+    # whiskers touch, so that the contact terms (Gaussian + outlier mixture) are evaluated
+    cand = tables.sample_free(4000, np.random.default_rng(seed + 1))
+    touching = np.isfinite(tables.expected(cand)[1]).sum(axis=1) >= 2
+    wall_pose = cand[int(np.argmax(touching))]
+    wall_obs = observation(tables, wall_pose, rng)
+    fov_wall = make_filter("foveal", tables, motion).reset(seed, pose=wall_pose, cov=start_cov)
+    wall_enc = tables.encode(wall_obs)
+    wall_mean, wall_cov = fov_wall.estimate()
+    agreement_wall = check_step(fov_wall, wall_obs, delta, motion)
+    use = {"open": contact_use(tables, enc, poses),
+           "wall": contact_use(tables, wall_enc,
+                               fovea_posterior(wall_mean, wall_cov, tables, wall_enc,
+                                               fov_wall.fovea)[1])}
+
+    def fov_step(f, o, m, c):
+        def step():
+            f.predict(delta)
+            f.update(o)
+            f.mean_, f.cov_ = m, c  # stay put: every step evaluates the same fovea
+        return step
 
     fns = {
-        "foveal_step": (fov_step, steps),
+        "foveal_step": (fov_step(fov, obs, mean, cov), steps),
         "fovea_posterior": (lambda: fovea_posterior(mean, cov, tables, enc, fov.fovea), steps),
         "python_loop": (lambda: loop_fovea(tables, enc, mean, cov, fov.fovea), 2),
         "robotics_loop": (lambda: robotics_fovea(tables, enc, mean, cov, fov.fovea), 1),
@@ -291,6 +328,11 @@ def run(repeats: int, seed: int, steps: int) -> dict:
             lambda: loop_step(tables, enc, mean, cov, delta, motion, fov.fovea), 2),
         "robotics_step_loop": (
             lambda: robotics_step(tables, enc, mean, cov, delta, motion, fov.fovea), 1),
+        "foveal_step_wall": (fov_step(fov_wall, wall_obs, wall_mean, wall_cov), steps),
+        "python_step_loop_wall": (lambda: loop_step(tables, wall_enc, wall_mean, wall_cov, delta,
+                                                    motion, fov_wall.fovea), 2),
+        "robotics_step_loop_wall": (lambda: robotics_step(
+            tables, wall_enc, wall_mean, wall_cov, delta, motion, fov_wall.fovea), 1),
         "particle_step": (lambda: (pf.predict(delta), pf.update(obs)), steps),
         "grid_step": (lambda: (grid.predict(delta), grid.update(obs)), max(3, steps // 50)),
         "grid_estimate": (grid.estimate, max(3, steps // 50)),
@@ -306,17 +348,24 @@ def run(repeats: int, seed: int, steps: int) -> dict:
                    "free_fraction": float(tables.free.mean())},
         "timings_ms": res,
         "cell_observations_per_step": n_cell_obs,
+        "contact_terms": use,
+        "wall_pose": wall_pose.tolist(),
         "ns_per_cell_observation": {k: best[k] * 1e6 / n_cell_obs
                                     for k in ("foveal_step", "fovea_posterior", "python_loop",
                                               "robotics_loop", "python_step_loop",
-                                              "robotics_step_loop")},
+                                              "robotics_step_loop", "foveal_step_wall",
+                                              "python_step_loop_wall",
+                                              "robotics_step_loop_wall")},
         "ratios": {
             "step": {"robotics": ratio_step,
                      "lean": best["python_step_loop"] / best["foveal_step"]},
             "posterior": {"robotics": best["robotics_loop"] / best["fovea_posterior"],
                           "lean": best["python_loop"] / best["fovea_posterior"]},
+            "step_wall": {"robotics": best["robotics_step_loop_wall"] / best["foveal_step_wall"],
+                          "lean": best["python_step_loop_wall"] / best["foveal_step_wall"]},
         },
         "agreement_with_foveal_step": agreement,
+        "agreement_with_foveal_step_wall": agreement_wall,
         "goals": {
             "foveal_step_ms": [best["foveal_step"], best["foveal_step"] <= GOALS["foveal_step_ms"]],
             "ratio_per_cell_observation": [ratio_step,
@@ -352,14 +401,18 @@ def render_markdown(report: dict) -> str:
         "fovea_posterior": "fovea posterior alone, feeler (compiled)",
         "robotics_loop": "posterior alone as a per-cell Python loop, PythonRobotics style",
         "python_loop": "posterior alone as a per-cell Python loop, lean",
+        "foveal_step_wall": "foveal step beside a wall, feeler",
+        "robotics_step_loop_wall": "whole step beside a wall, PythonRobotics-style loop",
+        "python_step_loop_wall": "whole step beside a wall, lean loop",
         "particle_step": "particle filter step, 1000 particles",
         "grid_step": "histogram filter step, 2 cm × 64 headings",
         "grid_estimate": "histogram filter estimate",
     }
     for k, label in labels.items():
         lines.append(f"| {label} | {t[k]['best_ms']:.3f} | {t[k]['median_ms']:.3f} |")
-    ns, q = r["ns_per_cell_observation"], r["ratios"]
-    agree = r["agreement_with_foveal_step"]
+    ns, q, use = r["ns_per_cell_observation"], r["ratios"], r["contact_terms"]
+    agree = [*r["agreement_with_foveal_step"].values(),
+             *r["agreement_with_foveal_step_wall"].values()]
     lines += [
         "",
         "What each ratio compares (per cell-observation, "
@@ -381,13 +434,26 @@ def render_markdown(report: dict) -> str:
         f"({ns['python_loop']:.0f} ns) {q['posterior']['lean']:.0f}×; feeler "
         f"{ns['fovea_posterior']:.1f} ns.",
         "",
+        "- **the same beside a wall** (not the goal; the contact model at work): the whole "
+        f"step at {', '.join(f'{v:.2f}' for v in r['wall_pose'])} (x_m, y_m, θ_rad), where "
+        f"{use['wall']['contacts_reported']} object whiskers report a contact: PythonRobotics "
+        f"style ({ns['robotics_step_loop_wall']:.0f} ns) {q['step_wall']['robotics']:.0f}×, "
+        f"lean ({ns['python_step_loop_wall']:.0f} ns) {q['step_wall']['lean']:.0f}×; feeler "
+        f"{ns['foveal_step_wall']:.1f} ns.",
+        "",
+        "Only the object-whisker terms pairing a reported contact with an expected one have a "
+        "Gaussian (`norm.pdf` in the PythonRobotics-style loop, exp + log in the others): of "
+        f"the step's {use['open']['object_terms']} object-whisker terms, "
+        f"{use['open']['matched_contact_terms']} in the goal's observation (it reports "
+        f"{use['open']['contacts_reported']} contacts) and "
+        f"{use['wall']['matched_contact_terms']} beside the wall.",
+        "",
         "The loops' results are checked against feeler's before timing: the whole-step loops "
         "give the filter's mode (largest difference "
-        f"{max(a['mode_max_abs_diff'] for a in agree.values()):.1g}), its covariance "
-        f"({max(a['cov_max_rel_diff'] for a in agree.values()):.1g} of its largest entry) and "
-        "its log posterior per cell (PythonRobotics style "
-        f"{agree['robotics']['logpost_max_abs_diff']:.1g}, lean "
-        f"{agree['lean']['logpost_max_abs_diff']:.1g}).",
+        f"{max(a['mode_max_abs_diff'] for a in agree):.1g}), its covariance "
+        f"({max(a['cov_max_rel_diff'] for a in agree):.1g} of its largest entry) and "
+        "its log posterior per cell (largest difference "
+        f"{max(a['logpost_max_abs_diff'] for a in agree):.1g}), in both places.",
         "",
         "## Goals",
         "",
