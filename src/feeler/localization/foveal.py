@@ -25,6 +25,12 @@ deviation along ``u``, ``v`` (egocentric) and ``θ``, so the grid always resolve
 (a flat likelihood then leaves the covariance as the prediction made it).
 
 If the whole fovea lies off free space (likelihood zero everywhere) the prior is kept.
+
+:class:`FovealFilter` runs each step as three compiled calls (prediction; posterior; fit --
+:mod:`feeler.localization._fovea_kernels`); the functions here (:func:`fovea_posterior`,
+:func:`fit_mode`, :func:`quantisation_cov`, :func:`inflate`, and
+:func:`~feeler.localization.motion.propagate_gaussian`) are their specification, give the same
+numbers to rounding, and serve the multi-hypothesis filter.
 """
 
 from __future__ import annotations
