@@ -433,7 +433,6 @@ def render_markdown(report: dict) -> str:
         f"({ns['robotics_loop']:.0f} ns) {q['posterior']['robotics']:.0f}×, lean "
         f"({ns['python_loop']:.0f} ns) {q['posterior']['lean']:.0f}×; feeler "
         f"{ns['fovea_posterior']:.1f} ns.",
-        "",
         "- **the same beside a wall** (not the goal; the contact model at work): the whole "
         f"step at {', '.join(f'{v:.2f}' for v in r['wall_pose'])} (x_m, y_m, θ_rad), where "
         f"{use['wall']['contacts_reported']} object whiskers report a contact: PythonRobotics "
