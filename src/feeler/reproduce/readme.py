@@ -226,6 +226,47 @@ def accuracy(root: Path) -> str:
     return "\n".join(lines)
 
 
+def localization_speed(root: Path) -> str:
+    d = _load(root, "benchmarks/results/localization.json")
+    if d is None:
+        return "(no record: run `python benchmarks/localization.py`)"
+    r = d["results"]
+    t, g = r["timings_ms"], r["goals"]
+    ok = {k: "met" if v[1] else "**missed**" for k, v in g.items()}
+    return "\n".join([
+        "| step | time | goal |", "|---|---:|---:|",
+        f"| foveal step (1331 cells, 6 observations) | {1e3 * t['foveal_step']['best_ms']:.0f} µs "
+        f"| ≤ 500 µs ({ok['foveal_step_ms']}) |",
+        f"| foveal step vs a per-cell Python loop of the whole step (PythonRobotics style) | "
+        f"{r['ratios']['step']['robotics']:.0f}× faster (lean Python loop: "
+        f"{r['ratios']['step']['lean']:.0f}×) | ≥ 500× ({ok['ratio_per_cell_observation']}) |",
+        f"| particle filter step, 1000 particles | {t['particle_step']['best_ms']:.2f} ms | "
+        f"≤ 1 ms ({ok['particle_step_ms']}) |",
+        f"| histogram filter step, 2 cm × 64 headings | {t['grid_step']['best_ms']:.1f} ms | "
+        f"≤ 20 ms ({ok['grid_step_ms']}) |",
+    ])
+
+
+def runtime_speed(root: Path) -> str:
+    d = _load(root, "benchmarks/results/runtime.json")
+    if d is None:
+        return "(no record: run `python benchmarks/runtime.py`)"
+    r = d["results"]
+    rt, wk = r["round_trip"], r["worker"]
+    return "\n".join([
+        "| figure | measured | goal |", "|---|---:|---:|",
+        f"| ring, one writer and two reader processes | {r['ring']['best_ns']:.0f} ns per slot, "
+        f"{r['ring']['lost']} lost | ≤ 300 ns |",
+        f"| hub request/reply round trip (raw pyzmq REQ/REP; Pyro5 proxy) | "
+        f"{rt['hub']['best_us']:.0f} µs ({rt['pyzmq']['best_us']:.0f}; "
+        f"{rt['pyro5']['best_us']:.0f}) | ≤ 100 µs |",
+        f"| whisker window, naive Bayes (scikit-learn) | {wk['nb_lean']['best_us']:.1f} µs "
+        f"({wk['nb_sklearn']['best_us']:.0f}) | ≤ 20 µs |",
+        f"| 1 s rod window, the paper's MLP (scikit-learn) | {wk['mlp_lean']['best_us']:.0f} µs "
+        f"({wk['mlp_sklearn']['best_us']:.0f}) | ≤ 100 µs |",
+    ])
+
+
 def live(root: Path) -> str:
     lines = ["| run | classifications | rate | latency p50 / p99 | localizations | overruns, "
              "dropped, restarts, bad messages |", "|---|---:|---:|---:|---:|---:|"]
@@ -253,6 +294,8 @@ RENDERERS: dict[str, Callable[[Path], str]] = {
     "distance": distance,
     "distance_laws": distance_laws,
     "live": live,
+    "runtime_speed": runtime_speed,
+    "localization_speed": localization_speed,
     "localization": localization,
     "accuracy": accuracy,
 }
