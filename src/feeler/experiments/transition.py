@@ -39,7 +39,7 @@ import numpy as np
 from sklearn.decomposition import PCA
 from sklearn.preprocessing import StandardScaler
 
-from feeler._validation import check_int, check_real
+from feeler._validation import check_choice, check_int, check_real
 from feeler.control.transition import OUTCOMES, classify_outcome, detect_transition
 from feeler.errors import ParameterError
 from feeler.evaluation import run_tasks
@@ -47,7 +47,7 @@ from feeler.experiments.record import ExperimentRecord, provenance
 from feeler.features import FeatureExtractor
 from feeler.models import POINTWISE_CLUSTERERS, make_clusterer
 from feeler.signals.windows import frame
-from feeler.synth import ROD_PRESETS, synth_rod_sequence
+from feeler.synth import ROD_MODELS, ROD_PRESETS, rig_rod, synth_rod_sequence
 
 __all__ = [
     "METHODS",
@@ -119,6 +119,11 @@ class TransitionConfig:
         Synthetic-data difficulty (:func:`feeler.synth.rod_signal`).
     n_restarts : int
         Restarts of the windowless optimiser / EM initialisations.
+    rod_model : {"calibrated", "physical"}
+        Synthetic surfaces (:data:`feeler.synth.ROD_MODELS`).
+    rig : {"hand", "robot"}
+        The rod and how it is carried (:func:`feeler.synth.rig_rod`); the paper's Table II ran
+        on a robot.
     """
 
     pair: tuple[str, str] = ("computer_room", "carpet")
@@ -135,8 +140,12 @@ class TransitionConfig:
     extra_s: float = 4.0
     difficulty: float = 1.0
     n_restarts: int = 3
+    rod_model: str = "calibrated"
+    rig: str = "hand"
 
     def __post_init__(self) -> None:
+        check_choice("rod_model", self.rod_model, ROD_MODELS)
+        check_choice("rig", self.rig, ("hand", "robot"))
         pair = self.pair
         if isinstance(pair, str):
             pair = tuple(t.strip() for t in pair.split(","))
@@ -218,7 +227,7 @@ def run_transition_trial(config: TransitionConfig, rng: np.random.Generator) -> 
     rec = synth_rod_sequence(
         [(a, half), (b, half), (b, half), (a, config.extra_s)], rng=r_sig,
         speed_mps=config.speed_mps, difficulty=config.difficulty, rate_hz=rate,
-        run_id=f"{a}>{b}>{a}",
+        run_id=f"{a}>{b}>{a}", rod=rig_rod(config.rig, config.rod_model), rod_model=config.rod_model,
     )
     x = rec.samples[0]
     n_win = int(round(config.window_s * rate))
@@ -330,7 +339,7 @@ def run_transition(config: TransitionConfig, *, command: str | None = None,
 class Table2Config:
     """The paper's three pairs (:data:`PAPER_TABLE2`) × ``methods``, ``n_trials`` each.
 
-    ``hop_s`` and ``speed_mps`` go to every :class:`TransitionConfig`.
+    ``hop_s``, ``speed_mps``, ``rod_model`` and ``rig`` go to every :class:`TransitionConfig`.
     """
 
     n_trials: int = 20
@@ -338,8 +347,12 @@ class Table2Config:
     methods: tuple[str, ...] = TABLE2_METHODS
     hop_s: float = 0.25
     speed_mps: float = 0.15
+    rod_model: str = "calibrated"
+    rig: str = "hand"
 
     def __post_init__(self) -> None:
+        check_choice("rod_model", self.rod_model, ROD_MODELS)
+        check_choice("rig", self.rig, ("hand", "robot"))
         check_int("n_trials", self.n_trials, low=1)
         check_int("seed", self.seed, low=0)
         for m in self.methods:
@@ -357,7 +370,8 @@ def run_table2(config: Table2Config, *, command: str | None = None,
         for method in config.methods:
             cfg = TransitionConfig(pair=(a, b), train_s=paper["train_s"], method=method,
                                    n_trials=config.n_trials, seed=config.seed,
-                                   hop_s=config.hop_s, speed_mps=config.speed_mps)
+                                   hop_s=config.hop_s, speed_mps=config.speed_mps,
+                                   rod_model=config.rod_model, rig=config.rig)
             res = run_transition_trials(cfg, progress=progress)
             rows.append({
                 **{k: res[k] for k in ("pair", "train_s", "method", "successes", "failures",

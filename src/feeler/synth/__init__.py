@@ -6,6 +6,9 @@ surfaces, a single-axis accelerometer at its tip sampled at 4 kHz with 8 bits. M
 
 ``presets``
     :class:`SurfacePreset`, the registry :data:`ROD_PRESETS` and the ``difficulty`` knob.
+``physical``
+    The ``physical`` rod model: :data:`PHYSICAL_PRESETS`, surfaces from physical parameters
+    only (select with ``rod_model="physical"``).
 ``profiles``
     Height profiles along the path (roughness, tiles, stones, texture, tip geometry).
 ``rod``
@@ -30,17 +33,27 @@ from feeler.synth.datasets import (
     synth_rod_sequence,
     write_rod_dataset,
 )
+from feeler.synth.physical import PHYSICAL_PRESETS
 from feeler.synth.presets import (
     CONFUSIONS,
     GIGUERE2009_SURFACES,
     INDOOR,
     OUTDOOR,
+    ROD_MODELS,
     ROD_PRESETS,
     SurfacePreset,
     effective_preset,
 )
 from feeler.synth.profiles import surface_profile, tip_envelope
-from feeler.synth.rod import RodParameters, ballistic_contact, rod_signal
+from feeler.synth.rod import (
+    HAND_ROD,
+    RIGS,
+    ROBOT_ROD,
+    RodParameters,
+    ballistic_contact,
+    rig_rod,
+    rod_signal,
+)
 from feeler.synth.sensor import quantize
 from feeler.synth.sequences import (
     SWITCHING,
@@ -72,8 +85,13 @@ __all__ = [
     "CONFUSIONS",
     "CRUNCHBOT_TEXTURES",
     "GIGUERE2009_SURFACES",
+    "HAND_ROD",
     "INDOOR",
     "OUTDOOR",
+    "PHYSICAL_PRESETS",
+    "RIGS",
+    "ROBOT_ROD",
+    "ROD_MODELS",
     "ROD_PRESETS",
     "SWITCHING",
     "SYNTHETIC_SEQUENCES",
@@ -90,6 +108,7 @@ __all__ = [
     "effective_preset",
     "phase_randomize",
     "quantize",
+    "rig_rod",
     "rod_signal",
     "run_seed",
     "surface_profile",

@@ -21,7 +21,7 @@ from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
 from feeler.signals import LabelSegment, Recording, write_wav
 from feeler.synth.presets import GIGUERE2009_SURFACES, SurfacePreset, get_preset
-from feeler.synth.rod import RodParameters, as_generator, simulate_rod
+from feeler.synth.rod import RodParameters, as_generator, rig_rod, simulate_rod
 
 __all__ = [
     "run_seed",
@@ -61,6 +61,7 @@ def synth_rod_recording(
     speed_mps: float = 0.7,
     bits: int | None = 8,
     rod: RodParameters | None = None,
+    rod_model: str = "calibrated",
 ) -> Recording:
     """One synthetic run of the rod sensor over one surface.
 
@@ -74,7 +75,7 @@ def synth_rod_recording(
         Randomness; an int or SeedSequence seeds a new Generator.
     run_id : str, optional
         Default ``"<surface>/run"``.
-    difficulty, rate_hz, speed_mps, bits, rod
+    difficulty, rate_hz, speed_mps, bits, rod, rod_model
         As for :func:`feeler.synth.rod_signal`.
 
     Returns
@@ -84,7 +85,7 @@ def synth_rod_recording(
         holds the parameters the run used (``preset``, ``rod``, ``speed_mps``, ...) and the
         seed.
     """
-    preset = get_preset(surface)
+    preset = get_preset(surface, rod_model)
     duration_s = check_real("duration_s", duration_s, low=0, low_open=True)
     rate_hz = check_real("rate_hz", rate_hz, low=0, low_open=True)
     speed_mps = check_real("speed_mps", speed_mps, low=0, low_open=True)
@@ -94,11 +95,12 @@ def synth_rod_recording(
         raise ParameterError(f"duration_s={duration_s} is shorter than one sample at {rate_hz} Hz")
     x, info = simulate_rod(
         [(preset, n)], rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
-        difficulty=difficulty, bits=bits, rod=rod or RodParameters(),
+        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model), rod_model=rod_model,
     )
     rid = run_id or f"{preset.name}/run"
     meta = {
         "generator": "feeler.synth",
+        "rod_model": rod_model,
         "surface": preset.name,
         "difficulty": difficulty,
         "bits": bits,
@@ -120,7 +122,8 @@ def run_seed(seed: int, surface: str, run: int) -> np.random.SeedSequence:
 
 
 def _check_dataset_args(
-    seconds_per_class: Any, runs_per_class: Any, surfaces: Sequence[str], seed: Any
+    seconds_per_class: Any, runs_per_class: Any, surfaces: Sequence[str], seed: Any,
+    rod_model: str = "calibrated",
 ) -> tuple[float, int, tuple[str, ...]]:
     secs = check_real("seconds_per_class", seconds_per_class, low=0, low_open=True)
     check_int("runs_per_class", runs_per_class, low=1)
@@ -131,7 +134,7 @@ def _check_dataset_args(
     if not names:
         raise ParameterError("surfaces must name at least one surface, got none")
     for name in names:
-        get_preset(name)  # raises, listing the valid names
+        get_preset(name, rod_model)  # raises, listing the valid names
     if len(set(names)) != len(names):
         raise ParameterError(f"surfaces must not repeat, got {list(names)}")
     return secs, int(runs_per_class), names
@@ -147,11 +150,14 @@ def synth_rod_dataset(
     rate_hz: float = 4000.0,
     speed_mps: float = 0.7,
     bits: int | None = 8,
+    rod: RodParameters | None = None,
+    rod_model: str = "calibrated",
 ) -> list[Recording]:
     """A labelled rod-sensor dataset: ``runs_per_class`` runs of every surface.
 
     Each run lasts ``seconds_per_class / runs_per_class`` and draws its own parameters (see
-    ``difficulty``); run ids are ``"<surface>/runNN"``.
+    ``difficulty``); run ids are ``"<surface>/runNN"``. ``rod`` and ``rod_model`` are those of
+    :func:`feeler.synth.rod_signal`.
 
     Returns
     -------
@@ -163,13 +169,15 @@ def synth_rod_dataset(
     ParameterError
         For non-positive seconds, ``runs_per_class < 1``, a negative seed or an unknown surface.
     """
-    secs, runs, names = _check_dataset_args(seconds_per_class, runs_per_class, surfaces, seed)
+    secs, runs, names = _check_dataset_args(seconds_per_class, runs_per_class, surfaces, seed,
+                                            rod_model)
     recs = []
     for name in names:
         for run in range(runs):
             rec = synth_rod_recording(
                 name, secs / runs, rng=run_seed(seed, name, run), run_id=f"{name}/run{run:02d}",
-                difficulty=difficulty, rate_hz=rate_hz, speed_mps=speed_mps, bits=bits,
+                difficulty=difficulty, rate_hz=rate_hz, speed_mps=speed_mps, bits=bits, rod=rod,
+                rod_model=rod_model,
             )
             recs.append(rec)
         logger.debug("synthesised %d runs of %s", runs, name)
@@ -184,6 +192,7 @@ def write_rod_dataset(
     seed: int = 0,
     difficulty: float = 1.0,
     surfaces: Sequence[str] = GIGUERE2009_SURFACES,
+    rod_model: str = "calibrated",
 ) -> Path:
     """Write a synthetic dataset as ``<out_dir>/<surface>/runNN.wav`` (unsigned 8-bit WAV).
 
@@ -195,11 +204,11 @@ def write_rod_dataset(
     Path
         ``out_dir``.
     """
-    _check_dataset_args(seconds_per_class, runs_per_class, surfaces, seed)
+    _check_dataset_args(seconds_per_class, runs_per_class, surfaces, seed, rod_model)
     out = Path(out_dir)
     recs = synth_rod_dataset(
         seconds_per_class=seconds_per_class, runs_per_class=runs_per_class, surfaces=surfaces,
-        seed=seed, difficulty=difficulty,
+        seed=seed, difficulty=difficulty, rod_model=rod_model,
     )
     manifest: dict[str, Any] = {
         "generator": "feeler.synth.write_rod_dataset",
@@ -207,6 +216,7 @@ def write_rod_dataset(
         "runs_per_class": int(runs_per_class),
         "seed": int(seed),
         "difficulty": float(difficulty),
+        "rod_model": rod_model,
         "rate_hz": recs[0].rate_hz,
         "runs": {},
     }
@@ -230,6 +240,7 @@ def synth_rod_sequence(
     speed_mps: float = 0.7,
     bits: int | None = 8,
     rod: RodParameters | None = None,
+    rod_model: str = "calibrated",
 ) -> Recording:
     """One continuous drive that crosses from one surface to the next.
 
@@ -240,6 +251,8 @@ def synth_rod_sequence(
     ----------
     surfaces_and_durations : sequence of (surface, duration_s)
         Surfaces in driving order and the time spent on each.
+    rng, run_id, difficulty, rate_hz, speed_mps, bits, rod, rod_model
+        As for :func:`synth_rod_recording`.
 
     Returns
     -------
@@ -266,7 +279,7 @@ def synth_rod_sequence(
             raise ParameterError(
                 f"item {i} must be a (surface, duration_s) pair, got {item!r}"
             ) from None
-        preset = get_preset(surface)
+        preset = get_preset(surface, rod_model)
         seconds = check_real(f"duration_s of item {i}", seconds, low=0, low_open=True)
         bounds.append(int(round(bounds[-1] + seconds * rate_hz)))
         count = bounds[-1] - bounds[-2]
@@ -276,15 +289,15 @@ def synth_rod_sequence(
         labels.append(preset.name)
     x, info = simulate_rod(
         segments, rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
-        difficulty=difficulty, bits=bits, rod=rod or RodParameters(),
+        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model), rod_model=rod_model,
     )
     segs = tuple(
         LabelSegment(a / rate_hz, b / rate_hz, lab)
         for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)
     )
     meta = {
-        "generator": "feeler.synth", "difficulty": difficulty, "bits": bits,
-        "presets": info["presets"], "rod": info["rod"], "speed_mps": info["speed_mps"],
+        "generator": "feeler.synth", "rod_model": rod_model, "difficulty": difficulty,
+        "bits": bits, "presets": info["presets"], "rod": info["rod"], "speed_mps": info["speed_mps"],
         "offset_mps2": info["offset_mps2"], **_seed_info(rng),
     }
     return Recording(

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from feeler._registry import Registry
-from feeler._validation import check_real
+from feeler._validation import check_choice, check_real
 from feeler.errors import ParameterError
 
 __all__ = [
@@ -41,13 +41,20 @@ __all__ = [
     "INDOOR",
     "MAX_PULL",
     "OUTDOOR",
+    "ROD_MODELS",
     "ROD_PRESETS",
     "SurfacePreset",
     "blend_presets",
     "effective_preset",
     "get_preset",
     "perturb_preset",
+    "preset_registry",
 ]
+
+#: The rod models: ``calibrated`` — presets tuned towards the paper's Table I with the
+#: ``difficulty`` pull between the surfaces it confused; ``physical`` — presets from physical
+#: parameters only (:mod:`feeler.synth.physical`).
+ROD_MODELS = ("calibrated", "physical")
 
 #: Largest total weight given to a surface's confusion partners.
 MAX_PULL = 0.45
@@ -56,10 +63,11 @@ MAX_PULL = 0.45
 _POSITIVE = (
     "roughness_rms_m", "roughness_corr_m", "crack_spacing_m", "stone_size_m",
     "texture_pitch_m", "compliance_hz", "contact_hz", "patch_length_m", "fine_wavelength_m",
+    "grain_size_m",
 )
 _NON_NEGATIVE = (
     "crack_width_m", "crack_depth_m", "step_rms_m", "stone_density_per_m", "stone_size_sigma",
-    "stone_height_ratio", "texture_amp_m", "texture_jitter", "patchiness",
+    "stone_height_ratio", "texture_amp_m", "texture_jitter", "patchiness", "grain_step_m",
 )
 _FRACTIONS = ("crack_jitter", "restitution")  # in [0, 1)
 
@@ -128,6 +136,12 @@ class SurfacePreset:
     fine_wavelength_m : float
         Wavelength that separates the coarse from the fine roughness; with independent
         envelopes the spectral balance wanders along the path as well as the level, > 0.
+    grain_size_m : float
+        Mean length along the path of one grain of the surface's aggregate (the marble chips
+        of terrazzo, the sand of a concrete brick), > 0.
+    grain_step_m : float
+        RMS relief of one grain against its neighbours (chips stand proud of a matrix that
+        wears faster), >= 0; 0: no grain.
 
     Raises
     ------
@@ -158,6 +172,8 @@ class SurfacePreset:
     patchiness: float = 0.4
     patch_length_m: float = 0.3
     fine_wavelength_m: float = 1.5e-3
+    grain_size_m: float = 5e-3
+    grain_step_m: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -273,11 +289,27 @@ _RUN_SIGMA: Mapping[str, float] = MappingProxyType({
 })
 
 
-def get_preset(surface: str | SurfacePreset) -> SurfacePreset:
-    """Return ``surface`` itself or the registered preset of that name."""
+def preset_registry(model: str = "calibrated") -> Registry[SurfacePreset]:
+    """The surface presets of a rod model: :data:`ROD_PRESETS` or the physical ones.
+
+    Parameters
+    ----------
+    model : {"calibrated", "physical"}
+        See :data:`ROD_MODELS`.
+    """
+    check_choice("rod_model", model, ROD_MODELS)
+    if model == "physical":
+        from feeler.synth.physical import PHYSICAL_PRESETS  # it imports this module
+
+        return PHYSICAL_PRESETS
+    return ROD_PRESETS
+
+
+def get_preset(surface: str | SurfacePreset, model: str = "calibrated") -> SurfacePreset:
+    """Return ``surface`` itself or the preset of that name in the rod ``model``'s registry."""
     if isinstance(surface, SurfacePreset):
         return surface
-    return ROD_PRESETS.get(surface)
+    return preset_registry(model).get(surface)
 
 
 def blend_presets(
@@ -311,18 +343,23 @@ def blend_presets(
     return replace(base, **changes)
 
 
-def perturb_preset(preset: SurfacePreset, rng: np.random.Generator, scale: float) -> SurfacePreset:
+def perturb_preset(
+    preset: SurfacePreset, rng: np.random.Generator, scale: float,
+    sigmas: Mapping[str, float] | None = None,
+) -> SurfacePreset:
     """One run's parameters: each multiplied by ``exp(scale * sigma * N(0, 1))``.
 
-    ``sigma`` is a per-parameter spread (``_RUN_SIGMA``); fractions are clipped back into range.
+    ``sigma`` is a per-parameter spread (``sigmas``, default ``_RUN_SIGMA``); fractions are
+    clipped back into range.
     """
     if scale <= 0:
         return preset
-    keys = sorted(_RUN_SIGMA)
+    sigmas = _RUN_SIGMA if sigmas is None else sigmas
+    keys = sorted(sigmas)
     z = rng.standard_normal(len(keys))
     changes: dict[str, float] = {}
     for key, zi in zip(keys, z, strict=True):
-        v = getattr(preset, key) * math.exp(scale * _RUN_SIGMA[key] * zi)
+        v = getattr(preset, key) * math.exp(scale * sigmas[key] * zi)
         if key in _FRACTIONS:
             v = min(v, 0.95)
         if key == "hurst":
@@ -332,24 +369,36 @@ def perturb_preset(preset: SurfacePreset, rng: np.random.Generator, scale: float
 
 
 def effective_preset(
-    surface: str | SurfacePreset, *, difficulty: float = 1.0, rng: np.random.Generator | None = None
+    surface: str | SurfacePreset, *, difficulty: float = 1.0, rng: np.random.Generator | None = None,
+    model: str = "calibrated",
 ) -> SurfacePreset:
     """The parameters one run actually uses at a given ``difficulty``.
 
     Parameters
     ----------
     surface : str or SurfacePreset
-        A registered name or a preset. A preset whose name is in :data:`CONFUSIONS` is pulled
-        towards its partners' registered presets.
+        A registered name or a preset. Under the ``calibrated`` model a preset whose name is in
+        :data:`CONFUSIONS` is pulled towards its partners' registered presets.
     difficulty : float
         >= 0. Partner weights are ``weight * difficulty`` (their sum capped at
-        :data:`MAX_PULL`); ``patchiness`` is multiplied by it; run-to-run spread is
-        ``sigma * difficulty``.
+        :data:`MAX_PULL`; ``calibrated`` model only); ``patchiness`` is multiplied by it;
+        run-to-run spread is ``sigma * difficulty``.
     rng : numpy.random.Generator, optional
         Draws the run-to-run variation; without it only the pull is applied.
+    model : {"calibrated", "physical"}
+        The rod model (:data:`ROD_MODELS`). ``physical`` has no pull: surfaces are alike only
+        where their physical parameters are, and a run's spread is that of
+        :data:`feeler.synth.physical.PHYSICAL_RUN_SIGMA`.
     """
     check_real("difficulty", difficulty, low=0)
-    preset = get_preset(surface)
+    preset = get_preset(surface, model)
+    if model == "physical":
+        from feeler.synth.physical import PHYSICAL_RUN_SIGMA
+
+        preset = replace(preset, patchiness=preset.patchiness * float(difficulty))
+        if rng is not None:
+            preset = perturb_preset(preset, rng, float(difficulty), PHYSICAL_RUN_SIGMA)
+        return preset
     pulls = [(ROD_PRESETS.get(n), w * difficulty) for n, w in CONFUSIONS.get(preset.name, ())]
     total = sum(w for _, w in pulls)
     if total > MAX_PULL:

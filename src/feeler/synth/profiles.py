@@ -24,6 +24,9 @@ from feeler._validation import check_real
 from feeler.errors import ParameterError
 from feeler.synth.presets import SurfacePreset, get_preset
 
+#: Relative spread of the grain lengths (aggregate is irregular).
+_GRAIN_JITTER = 0.6
+
 __all__ = [
     "patch_envelope",
     "roughness_bands",
@@ -265,15 +268,19 @@ def surface_profile(
     *,
     spacing_m: float = 1e-4,
     rng: np.random.Generator,
+    model: str = "calibrated",
 ) -> np.ndarray:
     """The height profile of a surface along a straight path.
 
-    ``h(x) = max(tiles(x), m₃(x) stones(x)) + m₁(x) coarse(x) + m₂(x) fine(x) + m₃(x) texture(x)``
+    ``h(x) = max(tiles(x), m₃(x) stones(x)) + m₁(x) coarse(x) + m₂(x) fine(x)
+    + m₃(x) (texture(x) + grain(x))``
     where ``coarse + fine`` is the roughness split at ``fine_wavelength_m``
     (:func:`roughness_bands`) and ``m₁, m₂, m₃`` are independent patch envelopes
     (:func:`patch_envelope`), so both the level and the spectral balance of a surface wander
-    along the path. Each part is drawn from its own child of ``rng`` (spawned in the order
-    roughness, tiles, stones, texture, envelopes).
+    along the path; ``grain`` is a :func:`tile_profile` of grains of about ``grain_size_m``
+    (length jitter 0.6) at RMS relief ``grain_step_m`` without grooves. Each part is drawn
+    from its own child of ``rng`` (spawned in the order roughness, tiles, stones, texture,
+    envelopes, and then grain if the surface has one).
 
     Parameters
     ----------
@@ -284,6 +291,8 @@ def surface_profile(
     spacing_m : float
         Distance between samples, m (> 0). It should be well below the rod tip radius.
     rng : numpy.random.Generator
+    model : {"calibrated", "physical"}
+        Whose registry a surface name is looked up in (:data:`~feeler.synth.presets.ROD_MODELS`).
 
     Returns
     -------
@@ -296,7 +305,7 @@ def surface_profile(
     >>> h.shape
     (1001,)
     """
-    p = get_preset(preset)
+    p = get_preset(preset, model)
     length_m = check_real("length_m", length_m, low=0, low_open=True)
     spacing_m = check_real("spacing_m", spacing_m, low=0, low_open=True)
     if not isinstance(rng, np.random.Generator):
@@ -331,6 +340,12 @@ def surface_profile(
         h += env_feature * texture_profile(
             n, spacing_m=spacing_m, pitch_m=p.texture_pitch_m, amp_m=p.texture_amp_m,
             jitter=p.texture_jitter, rng=r_tex,
+        )
+    if p.grain_step_m > 0:  # its generator is spawned only here: surfaces without grain
+        (r_grain,) = rng.spawn(1)  # draw what they drew before grain existed
+        h += env_feature * tile_profile(
+            n, spacing_m=spacing_m, tile_m=p.grain_size_m, width_m=0.0, depth_m=0.0,
+            jitter=_GRAIN_JITTER, step_rms_m=p.grain_step_m, rng=r_grain,
         )
     return h
 

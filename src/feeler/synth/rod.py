@@ -43,18 +43,22 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
-from feeler._validation import check_int, check_real, check_rng
+from feeler._validation import check_choice, check_int, check_real, check_rng
 from feeler.errors import ParameterError
-from feeler.synth.presets import SurfacePreset, effective_preset, get_preset
+from feeler.synth.presets import ROD_MODELS, SurfacePreset, effective_preset, get_preset
 from feeler.synth.profiles import surface_profile, tip_envelope
 from feeler.synth.sensor import drifting_resonance, lowpass, quantize
 
 __all__ = [
+    "HAND_ROD",
+    "RIGS",
+    "ROBOT_ROD",
     "RodParameters",
     "as_generator",
     "ballistic_contact",
     "drag_speed",
     "lognormal_process",
+    "rig_rod",
     "rod_signal",
     "simulate_rod",
 ]
@@ -93,6 +97,8 @@ class RodParameters:
         Largest upward velocity the ground can give the tip (see :func:`ballistic_contact`), m/s.
     offset_rms_mps2 : float
         RMS of a run's constant offset (gravity projection, ADC bias) at difficulty 1, m/s².
+    run_speed_sigma : float
+        Log-normal spread of a run's mean speed about the nominal one at difficulty 1.
     oversample : int
         Simulation rate as a multiple of the output rate.
     spacing_m : float
@@ -113,6 +119,7 @@ class RodParameters:
     speed_corr_s: float = 0.3
     max_climb_mps: float = 0.15
     offset_rms_mps2: float = 0.3
+    run_speed_sigma: float = 0.03
     oversample: int = 2
     spacing_m: float = 1e-4
     lead_in_s: float = 0.05
@@ -125,7 +132,7 @@ class RodParameters:
             check_real(key, getattr(self, key), low=0, low_open=True)
         for key in (
             "noise_rms_mps2", "speed_variation", "offset_rms_mps2", "lead_in_s",
-            "resonance_variation",
+            "resonance_variation", "run_speed_sigma",
         ):
             check_real(key, getattr(self, key), low=0)
         check_real("damping_ratio", self.damping_ratio, low=0, high=1, low_open=True,
@@ -135,6 +142,33 @@ class RodParameters:
     def to_dict(self) -> dict[str, Any]:
         """The parameters as a plain dict."""
         return asdict(self)
+
+
+#: The smaller rod of the paper's robot experiments (Table II): mounted on the robot, so its
+#: resonance is higher and barely drifts, the robot holds its speed (2 % instead of a hand's
+#: 12 %, 1 % between runs), and the sound card's input gain is set for the weaker signal at
+#: 0.15 m/s (full scale 60 m/s² instead of 250).
+ROBOT_ROD = RodParameters(
+    resonance_hz=700.0, resonance_variation=0.02, speed_variation=0.02, full_scale_mps2=60.0,
+    run_speed_sigma=0.01,
+)
+
+#: The hand-dragged rod of the ``physical`` model (Table I's data): a walking pace wanders
+#: slowly (12 % over about a second, not 0.3 s) and from one session to the next (8 %).
+HAND_ROD = RodParameters(speed_corr_s=1.0, run_speed_sigma=0.08)
+
+#: How the rod is carried, per rod model: ``hand`` — dragged by hand at about 0.7 m/s
+#: (Table I's data); ``robot`` — :data:`ROBOT_ROD` on a robot at constant speed (Table II).
+RIGS = MappingProxyType({
+    "calibrated": MappingProxyType({"hand": RodParameters(), "robot": ROBOT_ROD}),
+    "physical": MappingProxyType({"hand": HAND_ROD, "robot": ROBOT_ROD}),
+})
+
+
+def rig_rod(rig: str = "hand", rod_model: str = "calibrated") -> RodParameters:
+    """The rod of a rig (``hand`` or ``robot``) under a rod model (:data:`RIGS`)."""
+    check_choice("rod_model", rod_model, ROD_MODELS)
+    return RIGS[rod_model][check_choice("rig", rig, tuple(RIGS[rod_model]))]
 
 
 def as_generator(rng: np.random.Generator | int | np.random.SeedSequence) -> np.random.Generator:
@@ -280,7 +314,6 @@ def _tip_acceleration(
 # Log-normal spread of the rod parameters between runs at difficulty 1.
 _ROD_SIGMA = MappingProxyType({"preload_mps2": 0.05, "resonance_hz": 0.02,
                                "damping_ratio": 0.05, "full_scale_mps2": 0.02})
-_SPEED_SIGMA = 0.03
 
 
 def simulate_rod(
@@ -292,13 +325,14 @@ def simulate_rod(
     difficulty: float,
     bits: int | None,
     rod: RodParameters,
+    rod_model: str = "calibrated",
 ) -> tuple[np.ndarray, dict[str, Any]]:
     """One continuous drive over consecutive surfaces (the engine behind :func:`rod_signal`).
 
     Streams spawned from ``rng``, in order: the run's rod parameters, the speed, the sensor
     noise, the surfaces (split into one child per distinct surface for its run parameters, so a
     surface met twice keeps them, and one child per segment for its profile) and the resonance
-    drift. The rod's run-to-run spread (``_ROD_SIGMA``, mean speed,
+    drift. The rod's run-to-run spread (``_ROD_SIGMA``, mean speed ``run_speed_sigma``,
     offset) and its within-run variation (``speed_variation``, ``resonance_variation``) are
     multiplied by ``difficulty``.
 
@@ -306,7 +340,7 @@ def simulate_rod(
     ----------
     segments : list of (surface, n_samples)
         Surfaces in driving order and how many output samples each lasts.
-    rate_hz, speed_mps, rng, difficulty, bits, rod
+    rate_hz, speed_mps, rng, difficulty, bits, rod, rod_model
         As for :func:`rod_signal` (``rng`` must be a Generator, ``rod`` given).
 
     Returns
@@ -318,6 +352,7 @@ def simulate_rod(
     """
     if not isinstance(rod, RodParameters):
         raise ParameterError(f"rod must be a RodParameters, got {type(rod).__name__}")
+    check_choice("rod_model", rod_model, ROD_MODELS)
     if bits is not None:
         check_int("bits", bits, low=2, high=24)
     r_rod, r_speed, r_noise, r_surf, r_reso = rng.spawn(5)
@@ -330,7 +365,7 @@ def simulate_rod(
         **{k: getattr(rod, k) * math.exp(scale * s * zi)
            for (k, s), zi in zip(sorted(_ROD_SIGMA.items()), z[:-2], strict=True)},
     )
-    speed_run = speed_mps * math.exp(scale * _SPEED_SIGMA * z[-2])
+    speed_run = speed_mps * math.exp(scale * rod.run_speed_sigma * z[-2])
     offset = scale * rod.offset_rms_mps2 * z[-1]
     os_ = int(rod.oversample)
     fs = rate_hz * os_
@@ -342,7 +377,7 @@ def simulate_rod(
         corr_s=rod.speed_corr_s, rng=r_speed,
     )
     dist = np.concatenate(([0.0], np.cumsum(v[:-1]))) / fs
-    presets = [get_preset(surface) for surface, _ in segments]
+    presets = [get_preset(surface, rod_model) for surface, _ in segments]
     names = list(dict.fromkeys(p.name for p in presets))
     r_par, r_prof = r_surf.spawn(2)
     run_params = dict(zip(names, r_par.spawn(len(names)), strict=True))
@@ -352,7 +387,7 @@ def simulate_rod(
     for preset, count, r_seg in zip(presets, counts, r_prof.spawn(len(segments)), strict=True):
         if preset.name not in effective:
             effective[preset.name] = effective_preset(
-                preset, difficulty=scale, rng=run_params[preset.name]
+                preset, difficulty=scale, rng=run_params[preset.name], model=rod_model
             )
         eff = effective[preset.name]
         used.append(eff)
@@ -388,6 +423,7 @@ def rod_signal(
     difficulty: float = 1.0,
     bits: int | None = 8,
     rod: RodParameters | None = None,
+    rod_model: str = "calibrated",
 ) -> np.ndarray:
     """Synthesise the rod-tip accelerometer signal of one run over one surface.
 
@@ -413,7 +449,10 @@ def rod_signal(
     bits : int or None
         ADC resolution (the paper: 8); None keeps floats (still clipped to [-1, 1)).
     rod : RodParameters, optional
-        The rod; default :class:`RodParameters()`.
+        The rod; default the hand-dragged rod of ``rod_model`` (:func:`rig_rod`).
+    rod_model : {"calibrated", "physical"}
+        Which surface presets (:data:`feeler.synth.presets.ROD_MODELS`): ``calibrated``, tuned
+        towards the paper's confusions, or ``physical`` (:mod:`feeler.synth.physical`).
 
     Returns
     -------
@@ -434,8 +473,9 @@ def rod_signal(
     if n < 1:
         raise ParameterError(f"duration_s={duration_s} is shorter than one sample at {rate_hz} Hz")
     x, _ = simulate_rod(
-        [(get_preset(preset), n)], rate_hz=rate_hz, speed_mps=speed_mps,
-        rng=as_generator(rng), difficulty=difficulty, bits=bits, rod=rod or RodParameters(),
+        [(get_preset(preset, rod_model), n)], rate_hz=rate_hz, speed_mps=speed_mps,
+        rng=as_generator(rng), difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model),
+        rod_model=rod_model,
     )
     return x
 
