@@ -24,9 +24,11 @@ from typing import Any
 import numpy as np
 
 from feeler import __version__, viz
+from feeler._validation import check_choice
 from feeler.errors import ParameterError
 from feeler.experiments.clustering import ClusteringTableConfig, run_table
 from feeler.experiments.contour import ContourExperimentConfig
+from feeler.experiments.speed_sweep import SpeedSweepConfig, run_speed_sweep
 from feeler.experiments.table1 import (
     PCAConfig,
     PhaseConfig,
@@ -41,7 +43,7 @@ from feeler.reproduce.progress import Progress, no_progress
 from feeler.reproduce.report import Report
 from feeler.reproduce.shortfalls import add_shortfalls_section, giguere2009_shortfalls
 from feeler.signals import Dataset, load_dataset
-from feeler.synth import synth_rod_dataset
+from feeler.synth import ROD_MODELS, synth_rod_dataset
 
 __all__ = ["PAPER", "Giguere2009Config", "run"]
 
@@ -90,6 +92,10 @@ class Giguere2009Config:
     pca_splits : int
         Repeats per dimension in the PCA sweep.
     seconds_per_class, runs_per_class, difficulty : synthetic data size and difficulty.
+    rod_model : {"calibrated", "physical"}
+        The synthetic rod surfaces of Table I's data and of Table II
+        (:data:`feeler.synth.ROD_MODELS`); Table II runs on the robot rig under ``physical``.
+    speed_seconds_per_class, speed_splits : size of the speed sweep (always ``physical``).
     beyond_features : str
         The richer feature set compared with the paper's eight.
     seed : int
@@ -109,11 +115,16 @@ class Giguere2009Config:
     contour_surfaces: tuple[str, ...] | None = None
     table2_trials: int = 10
     clustering_quick: bool = False
+    rod_model: str = "calibrated"
+    speed_seconds_per_class: float = 40.0
+    speed_splits: int = 3
 
     def __post_init__(self) -> None:
+        check_choice("rod_model", self.rod_model, ROD_MODELS)
         if not self.windows_s or min(self.windows_s) <= 0:
             raise ParameterError(f"windows_s must be positive lengths, got {self.windows_s}")
-        for name in ("n_splits", "pca_splits", "runs_per_class", "contour_loops", "table2_trials"):
+        for name in ("n_splits", "pca_splits", "runs_per_class", "contour_loops", "table2_trials",
+                     "speed_splits"):
             if int(getattr(self, name)) < 1:
                 raise ParameterError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.seconds_per_class <= 0:
@@ -134,6 +145,8 @@ class Giguere2009Config:
                 contour_surfaces=("grass", "paving"),
                 table2_trials=2,
                 clustering_quick=True,
+                speed_seconds_per_class=8.0,
+                speed_splits=1,
             ),
             **changes,
         )
@@ -151,10 +164,11 @@ def _load(
             runs_per_class=cfg.runs_per_class,
             seed=cfg.seed,
             difficulty=cfg.difficulty,
+            rod_model=cfg.rod_model,
         )
         desc = (
-            f"built-in synthetic rod data (feeler.synth, seed {cfg.seed}, difficulty "
-            f"{cfg.difficulty:g}): {cfg.runs_per_class} runs × "
+            f"built-in synthetic rod data (feeler.synth, {cfg.rod_model} rod model, seed "
+            f"{cfg.seed}, difficulty {cfg.difficulty:g}): {cfg.runs_per_class} runs × "
             f"{cfg.seconds_per_class / cfg.runs_per_class:g} s per surface, 4 kHz, 8 bit"
         )
         return Dataset(tuple(recs), "<synthetic giguere2009>"), desc
@@ -248,9 +262,16 @@ def run(
         n_rows = 3 * len(TABLE2_METHODS)
         tick = progress("Table II (learn, then detect the transition)", n_rows * cfg.table2_trials)
         results["table2"] = run_table2(
-            Table2Config(n_trials=cfg.table2_trials, seed=cfg.seed, methods=TABLE2_METHODS),
+            Table2Config(n_trials=cfg.table2_trials, seed=cfg.seed, methods=TABLE2_METHODS,
+                         rod_model=cfg.rod_model,
+                         rig="robot" if cfg.rod_model == "physical" else "hand"),
             progress=tick,
         ).numbers["rows"]
+        scfg = SpeedSweepConfig(seconds_per_class=cfg.speed_seconds_per_class,
+                                n_splits=cfg.speed_splits, seed=cfg.seed)
+        tick = progress("speed sweep (train at one speed, test at another)",
+                        scfg.n_splits * len(scfg.speeds_mps))
+        results["speed_sweep"] = dict(run_speed_sweep(scfg, progress=tick).numbers)
 
     phase = phase_randomization(PhaseConfig(seed=cfg.seed), ds)
     x, xr, rate = (phase.figures[k] for k in ("x", "x_randomized", "rate_hz"))
@@ -468,6 +489,8 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             "(a labelled classifier reaches about 70 % per window), so most of their trials end "
             "in early false detections — the paper's failure mode, far more often."
         )
+    if "speed_sweep" in res:
+        _speed_section(rep, res["speed_sweep"])
     add_shortfalls_section(rep, giguere2009_shortfalls(res, PAPER))
     rep.heading("Fig. 2 — signals")
     rep.figure("signals.png", "Rod-tip acceleration over several surfaces (0.5 s each).")
@@ -486,3 +509,19 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         "Recorded and phase-randomised signal: time series, amplitude spectra, histograms.",
     )
     return rep
+
+
+def _speed_section(rep: Report, sw: dict) -> None:
+    """Beyond the paper: the speed sweep (:mod:`feeler.experiments.speed_sweep`)."""
+    rep.heading("Beyond the paper: drag speed")
+    rep.paragraph(
+        "The robot rod of the physical model (constant speed, fixed sound-card gain) over the "
+        "ten surfaces at each speed; the paper's MLP is trained on some runs at one speed "
+        "(rows) and tested on held-out runs at every speed (columns). Slower, the same floor "
+        "gives a weaker signal at lower frequencies and fewer joints per second, so a model "
+        "trained at one speed loses accuracy at another. `feeler.experiments.speed_sweep`."
+    )
+    speeds = [f"{v:g}" for v in sw["speeds_mps"]]
+    rows = [[f"{v} m/s", *(f"{100 * a:.1f}" for a in row)]
+            for v, row in zip(speeds, sw["accuracy"], strict=True)]
+    rep.table(["trained at (rows), tested at", *(f"{v} m/s" for v in speeds)], rows)

@@ -153,9 +153,10 @@ ROBOT_ROD = RodParameters(
     run_speed_sigma=0.01,
 )
 
-#: The hand-dragged rod of the ``physical`` model (Table I's data): a walking pace wanders
-#: slowly (12 % over about a second, not 0.3 s) and from one session to the next (8 %).
-HAND_ROD = RodParameters(speed_corr_s=1.0, run_speed_sigma=0.08)
+#: The hand-dragged rod of the ``physical`` model (Table I's data): a hand's pace wanders by
+#: 20 % within a run (correlation 0.4 s) and 2 % between sessions; a 4 s window averages
+#: several of these swings, a 1 s window hardly any.
+HAND_ROD = RodParameters(speed_corr_s=0.4, speed_variation=0.2, run_speed_sigma=0.02)
 
 #: How the rod is carried, per rod model: ``hand`` — dragged by hand at about 0.7 m/s
 #: (Table I's data); ``robot`` — :data:`ROBOT_ROD` on a robot at constant speed (Table II).
