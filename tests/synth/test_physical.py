@@ -69,7 +69,7 @@ def test_same_seed_same_samples_and_the_models_differ():
     a = rod_signal("terrazzo", 0.5, rng=3, rod_model="physical")
     b = rod_signal("terrazzo", 0.5, rng=3, rod_model="physical")
     c = rod_signal("terrazzo", 0.5, rng=4, rod_model="physical")
-    legacy = rod_signal("terrazzo", 0.5, rng=3)
+    legacy = rod_signal("terrazzo", 0.5, rng=3, rod_model="calibrated")
     assert np.array_equal(a, b)
     assert not np.array_equal(a, c)
     assert not np.array_equal(a, legacy)

@@ -46,12 +46,12 @@ _PRESETS = (
         "grass", outdoor=True, roughness_rms_m=1.5e-3, roughness_corr_m=0.03, hurst=0.9,
         compliance_hz=18.0, contact_hz=60.0, restitution=0.0, patchiness=0.4, patch_length_m=0.1,
     ),
-    # Concrete paving bricks (20 cm): a sandy top (grains of 1.5 mm standing 15 µm apart),
-    # 5 mm sand-filled joints 2 mm deep, bricks 0.3 mm out of flush; hard concrete.
+    # Concrete paving bricks (20 cm): a fine sandy top, 5 mm sand-filled joints 2 mm deep,
+    # bricks 0.3 mm out of flush; hard concrete.
     SurfacePreset(
-        "paving", outdoor=True, roughness_rms_m=3e-6, roughness_corr_m=3e-3, hurst=0.5,
+        "paving", outdoor=True, roughness_rms_m=0.6e-6, roughness_corr_m=3e-3, hurst=0.5,
         crack_spacing_m=0.2, crack_width_m=5e-3, crack_depth_m=2e-3, crack_jitter=0.1,
-        step_rms_m=0.3e-3, grain_size_m=1.5e-3, grain_step_m=15e-6, contact_hz=2000.0,
+        step_rms_m=0.3e-3, contact_hz=2000.0,
         restitution=0.3, patchiness=0.3, patch_length_m=0.1,
     ),
     # Large gravel: a packed bed of 3 cm stones (45 per metre) standing 13 % of their size
