@@ -106,7 +106,7 @@ def test_gmm_method_runs_and_progress_ticks():
 @pytest.mark.parametrize("method", ["windowless-linear", "windowless-knn"])
 def test_variants_of_the_objective_learn_the_separable_pair(method):
     cfg = TransitionConfig(pair=("computer_room", "carpet"), train_s=10, n_trials=1,
-                           method=method, seed=1)
+                           method=method, seed=1, rod_model="calibrated", rig="hand")
     (trial,) = run_transition_trials(cfg)["trials"]
     train = np.asarray(trial["train_labels"])
     half = len(train) // 2

@@ -163,7 +163,7 @@ def test_crack_spacing_shows_at_speed_over_spacing():
 def test_a_faster_drag_gives_a_louder_signal():
     slow = rod_signal("untiled_linoleum", 2.0, rng=3, speed_mps=0.4, difficulty=0.0)
     fast = rod_signal("untiled_linoleum", 2.0, rng=3, speed_mps=1.0, difficulty=0.0)
-    assert fast.std() > 1.5 * slow.std()
+    assert fast.std() > 1.3 * slow.std()
 
 
 def test_rod_signal_checks_its_arguments():

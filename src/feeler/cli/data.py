@@ -52,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="recorded seconds per class")
     p.add_argument("--runs-per-class", type=int, default=4, help="runs (files) per class")
     p.add_argument("--difficulty", type=float, default=1.0,
-                   help="giguere2009 only: scales how alike the surfaces are")
+                   help="giguere2009 only: scales the surfaces' patchiness and run-to-run spread")
     p.add_argument("--whiskers", type=int, default=4,
                    help="crunchbot2011 only: object whiskers of the contact set")
     p.add_argument("--seed", type=int, default=0, help="random seed")

@@ -140,8 +140,8 @@ class TransitionConfig:
     extra_s: float = 4.0
     difficulty: float = 1.0
     n_restarts: int = 3
-    rod_model: str = "calibrated"
-    rig: str = "hand"
+    rod_model: str = "physical"
+    rig: str = "robot"
 
     def __post_init__(self) -> None:
         check_choice("rod_model", self.rod_model, ROD_MODELS)
@@ -347,8 +347,8 @@ class Table2Config:
     methods: tuple[str, ...] = TABLE2_METHODS
     hop_s: float = 0.25
     speed_mps: float = 0.15
-    rod_model: str = "calibrated"
-    rig: str = "hand"
+    rod_model: str = "physical"
+    rig: str = "robot"
 
     def __post_init__(self) -> None:
         check_choice("rod_model", self.rod_model, ROD_MODELS)

@@ -115,7 +115,7 @@ class Giguere2009Config:
     contour_surfaces: tuple[str, ...] | None = None
     table2_trials: int = 10
     clustering_quick: bool = False
-    rod_model: str = "calibrated"
+    rod_model: str = "physical"
     speed_seconds_per_class: float = 40.0
     speed_splits: int = 3
 
@@ -356,9 +356,10 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         )
     rep.table(["window", "test set", "paper", "feeler, paper protocol", "feeler, by run"], rows)
     rep.paragraph(
-        "**Read this table with care.** The synthetic rod presets are calibrated towards the "
-        "paper's 1 s confusion matrix, so agreement at 1 s under the paper's protocol is by "
-        "construction; the 4 s column, the by-run column and the real-data section (BorealTC, "
+        "**Read this table with care.** The synthetic surfaces are described by physical "
+        "parameters only (`feeler.synth.physical`: roughness, grain, joints, stones, "
+        "compliance, hardness), with no pull towards the paper's confusions; their magnitudes "
+        "are plausible, not measured. The by-run column and the real-data section (BorealTC, "
         "in the README) are the tests."
     )
     rep.heading("Beyond the paper: richer features")
@@ -485,9 +486,10 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             ["surfaces", "training", "model", "success", "early false", "missed", "paper"], rows
         )
         rep.paragraph(
-            "On the synthetic data the two linoleum pairs are barely separable at 0.15 m/s "
-            "(a labelled classifier reaches about 70 % per window), so most of their trials end "
-            "in early false detections — the paper's failure mode, far more often."
+            "The trials run on the robot rig (`feeler.synth.ROBOT_ROD`: a smaller rod at "
+            "constant speed, the sound-card gain set for 0.15 m/s). Failures are mostly early "
+            "false detections, as in the paper: one window of the starting surface that looks "
+            "like the other one is enough to stop."
         )
     if "speed_sweep" in res:
         _speed_section(rep, res["speed_sweep"])

@@ -61,7 +61,7 @@ def synth_rod_recording(
     speed_mps: float = 0.7,
     bits: int | None = 8,
     rod: RodParameters | None = None,
-    rod_model: str = "calibrated",
+    rod_model: str = "physical",
 ) -> Recording:
     """One synthetic run of the rod sensor over one surface.
 
@@ -123,7 +123,7 @@ def run_seed(seed: int, surface: str, run: int) -> np.random.SeedSequence:
 
 def _check_dataset_args(
     seconds_per_class: Any, runs_per_class: Any, surfaces: Sequence[str], seed: Any,
-    rod_model: str = "calibrated",
+    rod_model: str = "physical",
 ) -> tuple[float, int, tuple[str, ...]]:
     secs = check_real("seconds_per_class", seconds_per_class, low=0, low_open=True)
     check_int("runs_per_class", runs_per_class, low=1)
@@ -151,7 +151,7 @@ def synth_rod_dataset(
     speed_mps: float = 0.7,
     bits: int | None = 8,
     rod: RodParameters | None = None,
-    rod_model: str = "calibrated",
+    rod_model: str = "physical",
 ) -> list[Recording]:
     """A labelled rod-sensor dataset: ``runs_per_class`` runs of every surface.
 
@@ -192,7 +192,7 @@ def write_rod_dataset(
     seed: int = 0,
     difficulty: float = 1.0,
     surfaces: Sequence[str] = GIGUERE2009_SURFACES,
-    rod_model: str = "calibrated",
+    rod_model: str = "physical",
 ) -> Path:
     """Write a synthetic dataset as ``<out_dir>/<surface>/runNN.wav`` (unsigned 8-bit WAV).
 
@@ -240,7 +240,7 @@ def synth_rod_sequence(
     speed_mps: float = 0.7,
     bits: int | None = 8,
     rod: RodParameters | None = None,
-    rod_model: str = "calibrated",
+    rod_model: str = "physical",
 ) -> Recording:
     """One continuous drive that crosses from one surface to the next.
 

@@ -268,7 +268,7 @@ def surface_profile(
     *,
     spacing_m: float = 1e-4,
     rng: np.random.Generator,
-    model: str = "calibrated",
+    model: str = "physical",
 ) -> np.ndarray:
     """The height profile of a surface along a straight path.
 

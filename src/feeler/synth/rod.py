@@ -166,7 +166,7 @@ RIGS = MappingProxyType({
 })
 
 
-def rig_rod(rig: str = "hand", rod_model: str = "calibrated") -> RodParameters:
+def rig_rod(rig: str = "hand", rod_model: str = "physical") -> RodParameters:
     """The rod of a rig (``hand`` or ``robot``) under a rod model (:data:`RIGS`)."""
     check_choice("rod_model", rod_model, ROD_MODELS)
     return RIGS[rod_model][check_choice("rig", rig, tuple(RIGS[rod_model]))]
@@ -326,7 +326,7 @@ def simulate_rod(
     difficulty: float,
     bits: int | None,
     rod: RodParameters,
-    rod_model: str = "calibrated",
+    rod_model: str = "physical",
 ) -> tuple[np.ndarray, dict[str, Any]]:
     """One continuous drive over consecutive surfaces (the engine behind :func:`rod_signal`).
 
@@ -424,7 +424,7 @@ def rod_signal(
     difficulty: float = 1.0,
     bits: int | None = 8,
     rod: RodParameters | None = None,
-    rod_model: str = "calibrated",
+    rod_model: str = "physical",
 ) -> np.ndarray:
     """Synthesise the rod-tip accelerometer signal of one run over one surface.
 
