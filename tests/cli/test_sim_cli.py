@@ -27,6 +27,9 @@ def test_contour_on_the_generated_track_writes_json_and_figure(tmp_path, capsys)
     assert 0.7 < d["left_on_track"] <= 1.0 and 0.7 < d["right_on_track"] <= 1.0
     assert d["sim_seconds"] > d["track_length_m"] / 1.0  # a lap at no more than 1 m/s
     assert (tmp_path / "fig" / "trajectory.png").stat().st_size > 10_000
+    # the figure and its vector twin, and no temporary file left beside them
+    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == ["trajectory.png",
+                                                                     "trajectory.svg"]
     assert "1/1 loops, not lost" in capsys.readouterr().out
 
 

@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 
 from feeler import __version__
-from feeler._files import atomic_path
 from feeler.cli.common import add_command, dump_json, progress
 from feeler.cli.localize import register_localize
 from feeler.cli.transition import register_table2, register_transition
@@ -135,8 +134,8 @@ def cmd_contour(args: argparse.Namespace) -> int:
           f"({result.realtime_factor:.0f}× real time)")
     if args.out is not None:
         path = Path(args.out) / "trajectory.png"
-        with atomic_path(path) as tmp:
-            save_figure(trajectory_figure(setup.track, result, loops=cfg.figure_loops), tmp)
+        # save_figure writes the PNG and its SVG twin atomically itself
+        save_figure(trajectory_figure(setup.track, result, loops=cfg.figure_loops), path)
         out["figure"] = str(path)
     dump_json(out, args.json)
     return 0 if not result.lost else 1
