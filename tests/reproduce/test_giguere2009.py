@@ -97,7 +97,7 @@ def test_contour_section_reports_a_completed_loop(tiny_report):
     md = (out / "report.md").read_text()
     assert "contour following" in md
     assert "| inner sensor on the track (%) — feeler's left, the paper's right (assumed) | 94.2 |" in md
-    assert "Where feeler falls short, and why" in md and "calibrated towards the paper's 1 s" in md
+    assert "Where feeler falls short, and why" in md and "feeler.synth.physical" in md
 
 
 def test_table2_has_three_pairs_for_both_models(tiny_report):

@@ -24,6 +24,13 @@ def test_table1_rows_below_the_paper_are_listed_and_the_others_not():
     assert rows[0].paper == "98.85 %" and rows[0].feeler == "94.7 %"
 
 
+def test_table1_rows_far_above_the_paper_are_listed_too():
+    res = {"table1": {"1s/paper": _t1(0.952, 0.99), "4s/paper": _t1(0.96, 0.9999)}}
+    rows = giguere2009_shortfalls(res, GD)
+    assert [r.what for r in rows] == ["Table I, 1 s windows, all surfaces (paper protocol)"]
+    assert rows[0].feeler == "95.2 %" and "more separable" in rows[0].why
+
+
 def test_table2_and_pca_rows():
     res = {"table2": [{"pair": ["a", "b"], "train_s": 10.0, "method": "windowless",
                        "success_rate": 0.7, "paper_success_rate": 1.0, "early_false": 6,

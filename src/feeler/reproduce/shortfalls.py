@@ -34,15 +34,21 @@ class Shortfall:
     why: str
 
 
-_CALIBRATED = (
-    "the synthetic rod presets are calibrated towards the paper's 1 s confusion matrix, so 1 s "
-    "agreement under the paper's protocol is by construction"
+_PHYSICAL = (
+    "the synthetic surfaces are made from physical parameters (plausible magnitudes, not "
+    "measurements; feeler.synth.physical), with no pull towards the paper's confusions"
 )
 
 
 def giguere2009_shortfalls(res: Mapping[str, Any], paper: Mapping[str, Any], *,
-                           tolerance_pct: float = 1.0) -> list[Shortfall]:
-    """Rows of Table I, Table II and Fig. 6 that miss the rod paper."""
+                           tolerance_pct: float = 1.0,
+                           band_pct: float = 3.0) -> list[Shortfall]:
+    """Rows of Table I, Table II and Fig. 6 that miss the rod paper.
+
+    A Table I row is listed when it falls more than ``tolerance_pct`` below the paper, or (all
+    surfaces) lies more than ``band_pct`` above it: the synthetic data are then easier than the
+    paper's, which is a miss of the reproduction too.
+    """
     out: list[Shortfall] = []
     t1 = res.get("table1", {})
     for w_key, p in paper.get("table1", {}).items():
@@ -53,16 +59,24 @@ def giguere2009_shortfalls(res: Mapping[str, Any], paper: Mapping[str, Any], *,
             want = float(p[subset])
             got = 100 * (d["accuracy_mean"] if subset == "all"
                          else d["subsets"].get("outdoor", {}).get("accuracy_mean", float("nan")))
-            if got == got and got < want - tolerance_pct:
-                why = ("the presets are calibrated towards the paper's 1 s confusion matrix over "
-                       "all ten surfaces, not towards its outdoor-only row: outdoor windows "
-                       "classified as an indoor surface count as errors (see the confusion "
-                       "matrices for which)"
+            if got != got:
+                continue
+            if got < want - tolerance_pct:
+                why = ("outdoor windows classified as an indoor surface count as errors (see the "
+                       "confusion matrices for which); " + _PHYSICAL
                        if subset == "outdoor" else
                        "the synthetic surfaces at this window length are less separable than "
-                       "the real ones; " + _CALIBRATED)
-                out.append(Shortfall(f"Table I, {float(w_key):g} s windows, {label} (paper "
-                                     "protocol)", f"{want:.2f} %", f"{got:.1f} %", why))
+                       "the real ones; " + _PHYSICAL)
+            elif subset == "all" and got > want + band_pct:
+                why = ("the synthetic surfaces are more separable than the paper's real ones: "
+                       "the joints and finishes that tell the indoor floors apart at the robot's "
+                       "0.15 m/s (Table II) also tell them apart at the hand-held rod's speed, "
+                       "and the real confusions (wood and untiled linoleum, carpet and dirt) "
+                       "are not modelled; " + _PHYSICAL)
+            else:
+                continue
+            out.append(Shortfall(f"Table I, {float(w_key):g} s windows, {label} (paper "
+                                 "protocol)", f"{want:.2f} %", f"{got:.1f} %", why))
     for row in res.get("table2", []):
         want, got = 100 * row["paper_success_rate"], 100 * row["success_rate"]
         if got < want - tolerance_pct:
@@ -70,9 +84,10 @@ def giguere2009_shortfalls(res: Mapping[str, Any], paper: Mapping[str, Any], *,
                 f"Table II, {' / '.join(row['pair'])}, {row['train_s']:g} s, {row['method']}",
                 f"{want:.0f} %", f"{got:.0f} % ({row['early_false']} early false, "
                 f"{row['missed']} missed of {row['n_trials']})",
-                "at 0.15 m/s the synthetic surfaces of this pair are barely separable per "
-                "window (the presets model the paper's drive speed, not 0.15 m/s), so the "
-                "learned classes flicker and the robot stops early",
+                "at 0.15 m/s a window of this pair's synthetic surfaces is not always "
+                "separable (the two linoleums differ by their finish and by joints every "
+                "0.3 m, which half the 1 s windows do not cross), so learned classes flicker "
+                "and the robot can stop early or miss the change",
             ))
     runs = res.get("pca", {}).get("runs")
     if runs and runs.get("test_mean"):
