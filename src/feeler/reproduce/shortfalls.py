@@ -40,6 +40,17 @@ _PHYSICAL = (
 )
 
 
+def _table2_why(row: Mapping[str, Any]) -> str:
+    """The cause of a Table II row's failures: its surfaces' known likeness, and the outcome."""
+    outcome = ("an early false detection means the learned classes split one surface; a missed "
+               "change, that they put both surfaces in one class")
+    if any("linoleum" in s for s in row["pair"]):
+        return ("at 0.15 m/s a window of this pair is not always separable: the linoleums "
+                "differ only by their finish and by joints every 0.3 m, which half the 1 s "
+                "windows do not cross; " + outcome)
+    return "the unsupervised classes did not separate this pair in every trial: " + outcome
+
+
 def giguere2009_shortfalls(res: Mapping[str, Any], paper: Mapping[str, Any], *,
                            tolerance_pct: float = 1.0,
                            band_pct: float = 3.0) -> list[Shortfall]:
@@ -84,10 +95,7 @@ def giguere2009_shortfalls(res: Mapping[str, Any], paper: Mapping[str, Any], *,
                 f"Table II, {' / '.join(row['pair'])}, {row['train_s']:g} s, {row['method']}",
                 f"{want:.0f} %", f"{got:.0f} % ({row['early_false']} early false, "
                 f"{row['missed']} missed of {row['n_trials']})",
-                "at 0.15 m/s a window of this pair's synthetic surfaces is not always "
-                "separable (the two linoleums differ by their finish and by joints every "
-                "0.3 m, which half the 1 s windows do not cross), so learned classes flicker "
-                "and the robot can stop early or miss the change",
+                _table2_why(row),
             ))
     runs = res.get("pca", {}).get("runs")
     if runs and runs.get("test_mean"):
