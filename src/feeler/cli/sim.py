@@ -13,6 +13,7 @@ from feeler import __version__
 from feeler._files import atomic_path
 from feeler.cli.common import add_command, dump_json, progress
 from feeler.cli.localize import register_localize
+from feeler.cli.rod_tables import register_rod_tables
 from feeler.cli.transition import register_table2, register_transition
 from feeler.control import FollowerConfig, run_contour
 from feeler.errors import DataError, ParameterError
@@ -40,7 +41,8 @@ def _pose(text: str) -> np.ndarray:
 def register(sub: argparse._SubParsersAction) -> None:
     p = add_command(sub, "sim", "simulations with plots and metrics",
                     examples=["sim contour --loops 3 --json contour.json",
-                              "sim transition --pair carpet,computer_room --train-s 40"])
+                              "sim transition --pair carpet,computer_room --train-s 40",
+                              "sim table1 --seeds 0-4 --json table1.json"])
     sims = p.add_subparsers(dest="sim", required=True, metavar="SIMULATION")
     c = add_command(
         sims, "contour",
@@ -86,6 +88,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.set_defaults(func=cmd_contour, output_files=("json",), output_dirs=("out",))
     register_transition(sims)
     register_table2(sims)
+    register_rod_tables(sims)
     register_localize(sims)
 
 

@@ -110,6 +110,73 @@ def table2(root: Path) -> str:
     return "\n".join(lines)
 
 
+_PROTOCOL_LABELS = {"paper": "paper protocol", "runs": "by run"}
+
+
+def table1(root: Path) -> str:
+    d = _load(root, "docs/results/table1/table1.json")
+    if d is None:
+        return "(no record: run `make results`)"
+    short, long_ = (f"{w:g}s" for w in (d["windows_s"][0], d["windows_s"][-1]))
+    ws, wl = short[:-1] + " s", long_[:-1] + " s"
+    head, rule = ["seed"], ["---:"]
+    for proto in d["protocols"]:
+        label = _PROTOCOL_LABELS.get(proto, proto)
+        head += [f"{ws}, {label}", f"{wl}, {label}", f"{wl} − {ws}"]
+        rule += ["---:"] * 3
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(rule) + "|"]
+    for i, row in enumerate(d["per_seed"]):
+        cells = [str(row["seed"])]
+        for proto in d["protocols"]:
+            c = row["cells"]
+            cells += [_pct(c[f"{short}/{proto}"]["accuracy_mean"]),
+                      _pct(c[f"{long_}/{proto}"]["accuracy_mean"]),
+                      f"{100 * d['summary'][proto]['gain'][i]:+.1f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    for name, key in (("mean", "accuracy_mean"), ("min", "accuracy_min")):
+        cells = [name]
+        for proto in d["protocols"]:
+            sm = d["summary"][proto]
+            gain = sm["gain_mean"] if key == "accuracy_mean" else sm["gain_min"]
+            cells += [_pct(sm[key][short]), _pct(sm[key][long_]), f"{100 * gain:+.1f}"]
+        lines.append("| " + " | ".join(f"**{c}**" if name == "mean" else c for c in cells) + " |")
+    paper = d["paper_accuracy"]
+    if short in paper and long_ in paper:
+        cells = ["paper"]
+        for proto in d["protocols"]:
+            cells += ([_pct(paper[short]), _pct(paper[long_]),
+                       f"{100 * (paper[long_] - paper[short]):+.1f}"] if proto == "paper"
+                      else ["—"] * 3)
+        lines.append("| " + " | ".join(cells) + " |")
+    verdicts = [f"{_PROTOCOL_LABELS.get(p, p)}: "
+                f"{'yes' if d['summary'][p]['longer_wins_every_seed'] else '**no**'}"
+                for p in d["protocols"]]
+    cfg = d["config"]
+    lines += ["", f"Accuracy %, mean of {cfg['n_splits']} splits per cell, "
+              f"{cfg['seconds_per_class']:g} s per surface in {cfg['runs_per_class']} runs; "
+              f"the min row is the lowest over the seeds (the gain's: the smallest gain). "
+              f"{wl} beats {ws} for every seed — {'; '.join(verdicts)}."]
+    return "\n".join(lines)
+
+
+def speed_sweep(root: Path) -> str:
+    d = _load(root, "docs/results/speed_sweep/speed_sweep.json")
+    if d is None:
+        return "(no record: run `make results`)"
+    speeds = [f"{v:g} m/s" for v in d["speeds_mps"]]
+    lines = ["| trained at ↓, tested at → | " + " | ".join(speeds) + " |",
+             "|---|" + "---:|" * len(speeds)]
+    for i, (v, row) in enumerate(zip(speeds, d["accuracy"], strict=True)):
+        cells = [f"**{_pct(a)}**" if i == j else _pct(a) for j, a in enumerate(row)]
+        lines.append(f"| {v} | " + " | ".join(cells) + " |")
+    cfg = d["config"]
+    lines += ["", f"Accuracy %, mean of {cfg['n_splits']} splits, {cfg['test_runs']} of "
+              f"{cfg['runs_per_class']} runs per surface held out, {cfg['seconds_per_class']:g} s "
+              f"per surface and speed, {cfg['window_s']:g} s windows, the {cfg['rig']} rig; "
+              "bold: tested at the training speed."]
+    return "\n".join(lines)
+
+
 def contour(root: Path) -> str:
     d = _load(root, "docs/results/contour/contour1000.json")
     if d is None:
@@ -289,7 +356,9 @@ def live(root: Path) -> str:
 RENDERERS: dict[str, Callable[[Path], str]] = {
     "clustering": clustering,
     "borealtc": borealtc,
+    "table1": table1,
     "table2": table2,
+    "speed_sweep": speed_sweep,
     "contour": contour,
     "distance": distance,
     "distance_laws": distance_laws,
