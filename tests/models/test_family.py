@@ -2,11 +2,13 @@
 
 import numpy as np
 import pytest
-from sklearn.ensemble import HistGradientBoostingClassifier
+from sklearn.ensemble import HistGradientBoostingClassifier, VotingClassifier
+from sklearn.linear_model import LogisticRegression
 
 from feeler.errors import ParameterError
 from feeler.features import MultibandFeatures
 from feeler.models import TrainedModel, load_model, make_model, save_model
+from feeler.models.family import feeler_model
 
 
 def textures(rng, n_per_class=60, n_samples=400):
@@ -27,7 +29,15 @@ def test_structure_and_refusals():
     m = make_model("feeler", channels=("ax", "ay", "az"), random_state=2)
     fx, clf = m.named_steps["features"], m.named_steps["clf"]
     assert isinstance(fx, MultibandFeatures) and fx.channels == ["ax", "ay", "az"]
-    assert isinstance(clf, HistGradientBoostingClassifier) and clf.random_state == 2
+    assert isinstance(clf, VotingClassifier) and clf.voting == "soft"
+    trees, linear = (est for _, est in clf.estimators)
+    assert isinstance(trees, HistGradientBoostingClassifier) and trees.random_state == 2
+    assert trees.max_features == 0.3
+    assert isinstance(linear[-1], LogisticRegression) and linear[-1].C == 0.3
+    with pytest.raises(ParameterError, match="max_features"):
+        feeler_model(max_features=0.0)
+    with pytest.raises(ParameterError, match="C"):
+        feeler_model(C=-1.0)
     with pytest.raises(ParameterError, match="pca"):
         make_model("feeler", pca=2)
     with pytest.raises(ParameterError, match="multiband"):
@@ -39,6 +49,10 @@ def test_learns_spectra_and_round_trips_through_skops(tmp_path):
     X, y = textures(rng)
     m = make_model("feeler", random_state=0).fit(X[::2], y[::2])
     assert np.mean(m.predict(X[1::2]) == y[1::2]) >= 0.9  # chance: 0.5
+    F = m.named_steps["features"].transform(X)
+    vote = m.named_steps["clf"]
+    mean = np.mean([est.predict_proba(F) for est in vote.estimators_], axis=0)
+    np.testing.assert_allclose(m.predict_proba(X), mean)  # the soft vote: mean probability
     tm = TrainedModel(m, 0.1, 4000.0, ("ch0", "ch1"), tuple(m.classes_))
     back = load_model(save_model(tmp_path / "m.skops", tm))
     np.testing.assert_allclose(back.estimator.predict_proba(X), m.predict_proba(X))

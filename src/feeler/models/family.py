@@ -1,21 +1,59 @@
 """``feeler``: feeler's own terrain classifier for unseen runs, any sensor and rate.
 
 Derived channels (IMU magnitudes, wheel speed and load) → the ``multiband`` features of every
-channel (log-spaced log band powers, spectral shape, robust time statistics) → a small
-gradient-boosted tree ensemble (scikit-learn's :class:`HistGradientBoostingClassifier`: 40
-rounds of 15-leaf trees on 63-bin histograms).
+channel (log-spaced log band powers, spectral shape, robust time statistics) → the soft vote
+(mean of the class probabilities) of two classifiers with different biases:
 
-Chosen by the mean accuracy, whole runs held out, over BorealTC (IMU; IMU + wheel service;
-1.7 s windows), the synthetic rod (4 kHz, 1 s) and the synthetic whisker set (2 kHz, 0.5 s);
-see ``benchmarks/accuracy.py`` for the comparison and the candidates that lost.
+- ``trees``: a small gradient-boosted tree ensemble (scikit-learn's
+  :class:`HistGradientBoostingClassifier`: 40 rounds of 15-leaf trees on 63-bin histograms),
+  each split choosing among a random 30 % of the features;
+- ``linear``: logistic regression (``C = 0.3``) on standardised features.
+
+Chosen by the mean per-window accuracy, whole runs held out, over four data sets: BorealTC
+(IMU; IMU + wheel service; 1.7 s windows), the synthetic rod (4 kHz, 1 s) and the synthetic
+whisker set (2 kHz, 0.5 s); 5 splits of seed 1, then confirmed on the 5 splits of seed 2
+(``benchmarks/family_candidates.py``). Means over the four sets, seed 1 / seed 2:
+
+============================================  ===========  =============================
+candidate                                     mean %       verdict
+============================================  ===========  =============================
+boosted trees alone (the previous model)      84.5 / 87.0  base line
+trees, 30 % of the features per split         85.6 / 87.8  kept: +2 % rod and whisker
+… + logistic regression, soft vote            86.0 / 88.6  kept (this model)
+… + gravity direction (mean accel / norm)     86.9 / 88.8  dropped: BorealTC only, a
+                                                           mounting and slope cue
+trees, 20 rounds                              83.8 / -     dropped: -2 % IMU
+logistic regression alone                     82.9 / -     dropped: -5 % BorealTC
+ridge / extra trees / tree + extra-trees vote 82.9 / 84.0  dropped
+  / 84.9
+balanced class weights, min 40 per leaf,      84.5 - 85.4  no gain beyond split noise
+  depth-3 trees
++ channel correlations, band coherence,       84.2 - 84.9  no gain, more features
+  relative band powers, 24 bands, sub-window
+  band-power spread
++ 840 MiniRocket kernels (PPV)                -            -1 % BorealTC and rod
+features centred per run (whole run)          64.2 / -     destroys the class: a run
+                                                           is one terrain
++ features minus the run's running mean       87.5 / -     not adopted: it reads the
+  (causal)                                                 run's past windows, a
+                                                           smoother (its +5 % on
+                                                           BorealTC IMU equals the
+                                                           causal HMM smoother's), and
+                                                           needs run ids at prediction
+============================================  ===========  =============================
+
+Between-split spread (4–8 % on BorealTC) exceeds most differences; the two kept changes
+gain on both seeds' splits.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sklearn.ensemble import HistGradientBoostingClassifier
+from sklearn.ensemble import HistGradientBoostingClassifier, VotingClassifier
+from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import Pipeline
+from sklearn.preprocessing import StandardScaler
 
 from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
@@ -34,6 +72,8 @@ def feeler_model(
     random_state: int | None = None,
     max_iter: int = 40,
     learning_rate: float = 0.25,
+    max_features: float = 0.3,
+    C: float = 0.3,
 ) -> Pipeline:
     """feeler's model: multiband features with derived channels → boosted trees.
 
@@ -50,12 +90,17 @@ def feeler_model(
     random_state : int, optional
     max_iter, learning_rate
         Boosting rounds and shrinkage.
+    max_features : float in (0, 1]
+        Fraction of the features each tree split chooses among.
+    C : float
+        Inverse L2 penalty of the logistic regression.
 
     Returns
     -------
     Pipeline
-        ``features`` (:class:`~feeler.features.MultibandFeatures`) → ``clf``; takes windows
-        ``(n_windows, n_channels, n_samples)``.
+        ``features`` (:class:`~feeler.features.MultibandFeatures`) → ``clf``, a soft
+        :class:`~sklearn.ensemble.VotingClassifier` of ``trees`` and ``linear``; takes
+        windows ``(n_windows, n_channels, n_samples)``.
     """
     if pca is not None:
         raise ParameterError(f"pca must be None for the feeler model (boosted trees), got {pca!r}")
@@ -64,13 +109,20 @@ def feeler_model(
             f"the feeler model computes its own 'multiband' features, got features={features!r}; "
             "use --features multiband with another model to try the set alone"
         )
-    clf = HistGradientBoostingClassifier(
+    trees = HistGradientBoostingClassifier(
         max_iter=check_int("max_iter", max_iter, low=1),
         learning_rate=check_real("learning_rate", learning_rate, low=0, low_open=True),
         max_leaf_nodes=15,
         max_bins=63,
+        max_features=check_real("max_features", max_features, low=0, high=1, low_open=True),
         early_stopping=False,
         random_state=random_state,
     )
+    linear = Pipeline([
+        ("scale", StandardScaler()),
+        ("logistic", LogisticRegression(C=check_real("C", C, low=0, low_open=True),
+                                        max_iter=300)),
+    ])
+    clf = VotingClassifier([("trees", trees), ("linear", linear)], voting="soft")
     feats = MultibandFeatures(channels=None if channels is None else list(channels))
     return Pipeline([("features", feats), ("clf", clf)])

@@ -24,8 +24,12 @@ __all__ = ["TrainedModel", "load_model", "save_model"]
 # Types a feeler model file may hold beyond the scikit-learn and numpy types skops trusts.
 _TRUSTED_PREFIXES = ("feeler.",)
 # scikit-learn types skops does not trust by default but that hold only arrays of numbers:
-# the trees of HistGradientBoosting (the feeler model's classifier).
-_TRUSTED_TYPES = ("sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",)
+# the trees of HistGradientBoosting (the feeler model's classifier), and the dict with
+# attribute access in which a VotingClassifier (the feeler model's vote) names its members.
+_TRUSTED_TYPES = (
+    "sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",
+    "sklearn.utils._bunch.Bunch",
+)
 
 
 @dataclass(frozen=True)
@@ -70,8 +74,8 @@ def save_model(path: str | os.PathLike, model: TrainedModel) -> Path:
 def load_model(path: str | os.PathLike) -> TrainedModel:
     """Load a model file written by :func:`save_model`.
 
-    Beyond what skops trusts by default, only feeler's own types and HistGradientBoosting's
-    tree predictors are trusted;
+    Beyond what skops trusts by default, only feeler's own types, HistGradientBoosting's
+    tree predictors and scikit-learn's Bunch (a dict) are trusted;
     a file holding anything else is refused with the list of offending types.
 
     Raises
