@@ -11,39 +11,27 @@ channel (log-spaced log band powers, spectral shape, robust time statistics) →
 
 Chosen by the mean per-window accuracy, whole runs held out, over four data sets: BorealTC
 (IMU; IMU + wheel service; 1.7 s windows), the synthetic rod (4 kHz, 1 s) and the synthetic
-whisker set (2 kHz, 0.5 s); 5 splits of seed 1, then confirmed on the 5 splits of seed 2
-(``benchmarks/family_candidates.py``). Means over the four sets, seed 1 / seed 2:
+whisker set (2 kHz, 0.5 s); 5 splits of seed 1 select, the 5 splits of seed 2 confirm
+(``benchmarks/family_candidates.py``, results in ``benchmarks/results/family_candidates.md``).
+Mean % over the four sets, seed 1 / seed 2:
 
-============================================  ===========  =============================
-candidate                                     mean %       verdict
-============================================  ===========  =============================
-boosted trees alone (the previous model)      84.5 / 87.0  base line
-trees, 30 % of the features per split         85.6 / 87.8  kept: +2 % rod and whisker
-… + logistic regression, soft vote            86.0 / 88.6  kept (this model)
-… + gravity direction (mean accel / norm)     86.9 / 88.8  dropped: BorealTC only, a
-                                                           mounting and slope cue
-trees, 20 rounds                              83.8 / -     dropped: -2 % IMU
-logistic regression alone                     82.9 / -     dropped: -5 % BorealTC
-ridge / extra trees / tree + extra-trees vote 82.9 / 84.0  dropped
-  / 84.9
-balanced class weights, min 40 per leaf,      84.5 - 85.4  no gain beyond split noise
-  depth-3 trees
-+ channel correlations, band coherence,       84.2 - 84.9  no gain, more features
-  relative band powers, 24 bands, sub-window
-  band-power spread
-+ 840 MiniRocket kernels (PPV)                -            -1 % BorealTC and rod
-features centred per run (whole run)          64.2 / -     destroys the class: a run
-                                                           is one terrain
-+ features minus the run's running mean       87.5 / -     not adopted: it reads the
-  (causal)                                                 run's past windows, a
-                                                           smoother (its +5 % on
-                                                           BorealTC IMU equals the
-                                                           causal HMM smoother's), and
-                                                           needs run ids at prediction
-============================================  ===========  =============================
+- boosted trees alone (the previous model): 84.5 / 87.0;
+- trees choosing among 30 % of the features per split: 85.6 / 87.8, kept (+2 % on the rod and
+  the whisker set on both seeds, BorealTC unchanged);
+- soft vote with logistic regression (this model): 86.0 / 88.6, kept;
+- lost: trees with 20 rounds 83.8 / 86.8; logistic regression alone 82.8 / 86.5 (-4 to -5 %
+  on BorealTC); on seed 1 alone ridge 82.9, extra trees 84.0, balanced class weights,
+  40 windows per leaf or depth-3 trees 84.5 to 85.4 (within the split noise); extra features
+  (channel correlations, band coherence, band powers relative to the total, 24 bands,
+  band-power spread over sub-windows, 840 MiniRocket kernels) 84.2 to 84.9, none above the
+  trees alone;
+- not adopted: the gravity direction (mean acceleration over its norm) 86.5 / 88.9, a
+  BorealTC-only gain of the robot's attitude, a mounting and slope cue; features minus the
+  run's running mean 89.5 / 92.0, which reads the run's past windows (a smoother in disguise)
+  and needs run ids at prediction; features centred on their whole run 64.2 (a run is one
+  terrain: centring removes the class).
 
-Between-split spread (4–8 % on BorealTC) exceeds most differences; the two kept changes
-gain on both seeds' splits.
+The spread between splits (4-8 % on BorealTC) exceeds most differences.
 """
 
 from __future__ import annotations
