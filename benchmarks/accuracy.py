@@ -9,7 +9,10 @@ with causal smoothing on the BorealTC sets (smoothed accuracy and switch latency
     python benchmarks/accuracy.py --splits 25          # the issue's 25 splits (about 5x longer)
     python benchmarks/accuracy.py --quick              # the BorealTC test extract, 2 splits, prints only
 
-Fits run two splits at a time (``n_jobs=2``), each on one core.
+Fits run ``--jobs`` splits at a time (default 1: one fit at a time, each on one core, after a
+warm-up fit of every model on a few windows, so that numba's first-call compilation --
+MiniRocket's kernels -- stays out of the timed fits; with ``--jobs 2`` each worker process
+compiles again on its first split).
 """
 
 from __future__ import annotations
@@ -23,12 +26,13 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import joblib
+import numpy as np
 
 import _common
 from feeler.cli import main as feeler_main
 from feeler.experiments.realdata import DataSpec, RealDataConfig, run
-from feeler.models import peer_available
-from feeler.signals import BOREALTC_IMU_CHANNELS, BOREALTC_PRO_CHANNELS
+from feeler.models import make_model, peer_available
+from feeler.signals import BOREALTC_IMU_CHANNELS, BOREALTC_PRO_CHANNELS, load_dataset, make_windows
 
 BOREALTC = Path("/work/shared/data/borealtc")
 MINI = Path(__file__).resolve().parents[1] / "tests" / "data" / "borealtc-mini"
@@ -48,6 +52,19 @@ def _specs(borealtc: Path, synth_dir: Path, quick: bool) -> tuple[DataSpec, ...]
         specs += [DataSpec("rod-synth-4kHz", str(synth_dir / "rod"), 1.0),
                   DataSpec("whisker-synth-2kHz", str(synth_dir / "whisker"), 0.5)]
     return tuple(specs)
+
+
+def warm_up(spec: DataSpec, models) -> None:
+    """Fit every model once on a few windows of ``spec`` (first-call compilation, caches)."""
+    ds = load_dataset(spec.path, channels=None if spec.channels is None else list(spec.channels))
+    w = make_windows(ds, window_s=spec.window_s)
+    idx = np.concatenate([np.flatnonzero(w.y == c)[:8] for c in np.unique(w.y)])
+    small = w.subset(idx)
+    for model, features in models:
+        est = make_model(model, features="paper8" if features == "-" else features,
+                         channels=small.channels)
+        est.fit(small.X, small.y)
+        est.predict(small.X)
 
 
 def render_markdown(report: dict) -> str:
@@ -94,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--borealtc", type=Path, default=BOREALTC)
     p.add_argument("--quick", action="store_true", help="BorealTC test extract, 2 splits")
     p.add_argument("--out", type=Path, default=None)
+    p.add_argument("--jobs", type=int, default=1, help="splits fitted at a time (default 1)")
     args = p.parse_args(argv)
     t0, load_start = time.perf_counter(), _common.load_average()
     cmd = _common.command(__file__, sys.argv[1:] if argv is None else argv)
@@ -102,8 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     borealtc = MINI if args.quick else args.borealtc
     splits = 2 if args.quick else args.splits
-    with tempfile.TemporaryDirectory() as tmp, joblib.parallel_config(n_jobs=2):
+    with tempfile.TemporaryDirectory() as tmp, joblib.parallel_config(n_jobs=args.jobs):
         specs = _specs(borealtc, Path(tmp), args.quick)
+        warm_up(specs[0], models)
         table = run(RealDataConfig(specs, models=models, n_splits=splits, seed=args.seed),
                     command=cmd)
         smooth = run(RealDataConfig(specs[:2], models=(("feeler", "multiband"),),
@@ -111,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
                      command=cmd)
     report = {
         "settings": {"command": cmd, "n_splits": splits, "seed": args.seed, "test_size": 0.3,
-                     "n_jobs": 2, "date_utc": _common.utc_now()},
+                     "n_jobs": args.jobs, "warm_up": True, "date_utc": _common.utc_now()},
         "rows": list(table.numbers["rows"]),
         "smoothing_rows": list(smooth.numbers["rows"]),
         "provenance": table.provenance.to_dict(),
