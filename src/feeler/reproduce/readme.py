@@ -280,6 +280,18 @@ def accuracy(root: Path) -> str:
         lines.append(f"| {label} | {r['model']} | {r.get('features') or '–'} | "
                      f"{_pct(r['accuracy_mean'], r['accuracy_std'])} | "
                      f"{r['fit_seconds_mean']:.1f} | {r['predict_us_per_window']:.0f} |")
+    lines += ["", "| data | feeler − MiniRocket, points | fit time, feeler / MiniRocket | "
+              "predict time per window, feeler / MiniRocket |", "|---|---:|---:|---:|"]
+    by = {(r["data"], r["model"]): r for r in d["rows"]}
+    for data in dict.fromkeys(r["data"] for r in d["rows"]):
+        f, m = by.get((data, "feeler")), by.get((data, "minirocket"))
+        if f is None or m is None:
+            continue
+        lines.append(
+            f"| {_DATA_LABELS.get(data, data)} | "
+            f"{100 * (f['accuracy_mean'] - m['accuracy_mean']):+.1f} | "
+            f"1/{m['fit_seconds_mean'] / f['fit_seconds_mean']:.1f} | "
+            f"1/{m['predict_us_per_window'] / f['predict_us_per_window']:.1f} |")
     lines += ["", "| data (feeler model) | per window % | smoothed % | switch latency, windows "
               "(unsmoothed) |", "|---|---:|---:|---:|"]
     for r in d.get("smoothing_rows", []):
