@@ -6,7 +6,7 @@ the synthetic rod (4 kHz, 1 s) and the synthetic whisker set (2 kHz, 0.5 s). The
 with causal smoothing on the BorealTC sets (smoothed accuracy and switch latency apart).
 
     python benchmarks/accuracy.py                      # writes benchmarks/results/accuracy.{md,json}
-    python benchmarks/accuracy.py --splits 25          # the 25 splits (about 5x longer)
+    python benchmarks/accuracy.py --splits 25          # 25 splits (about 5x longer)
     python benchmarks/accuracy.py --quick              # the BorealTC test extract, 2 splits, prints only
 
 Fits run ``--jobs`` splits at a time (default 1: one fit at a time, each on one core, after a

@@ -57,7 +57,7 @@ import _common
 logger = logging.getLogger("benchmarks.naive_bayes")
 
 BUDGET_US = 100_000.0  # CrunchBot classifies every 100 ms
-TARGET_US = 50.0  # issue 5: one naive Bayes window well under the budget
+TARGET_US = 50.0  # one naive Bayes window, well under the live budget
 WINDOW_S = 0.1  # 200 samples at 2 kHz
 
 

@@ -271,7 +271,10 @@ def accuracy(root: Path) -> str:
     d = _load(root, "benchmarks/results/accuracy.json")
     if d is None:
         return "(no record: run `python benchmarks/accuracy.py`)"
-    lines = ["| data | model | features | accuracy % | fit s | predict µs/window |",
+    st = d.get("settings", {})
+    lines = [f"`{st.get('command', 'python benchmarks/accuracy.py')}`: {st.get('n_splits')} "
+             f"splits, split seed {st.get('seed')}.", "",
+             "| data | model | features | accuracy % | fit s | predict µs/window |",
              "|---|---|---|---:|---:|---:|"]
     last = None
     for r in d["rows"]:

@@ -156,7 +156,7 @@ def crunchbot2011_shortfalls(res: Mapping[str, Any], paper: Mapping[str, Any], *
 
 
 def localization_shortfalls(records: Iterable[Mapping[str, Any]]) -> list[Shortfall]:
-    """The localisation goals (issue of the CrunchBot reproduction) that the runs miss.
+    """The localisation goals of the CrunchBot reproduction that the runs miss.
 
     ``records`` are ``feeler sim localize`` JSON documents (one per filter × start).
     """
