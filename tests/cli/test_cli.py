@@ -223,6 +223,22 @@ def test_dataset_synth_writes_a_readable_folder(tmp_path):
     assert ds.summary()["classes"]["grass"] == {"runs": 2, "seconds": pytest.approx(4.0)}
 
 
+def test_dataset_synth_rod_model_selects_the_generator(tmp_path, capsys):
+    from feeler.signals import load_dataset
+
+    argv = ["dataset", "synth", "--preset", "giguere2009", "--seconds-per-class", "2",
+            "--runs-per-class", "1", "--seed", "1"]
+    data = {}
+    for model in ("physical", "calibrated"):
+        assert main([*argv, "--out", str(tmp_path / model), "--rod-model", model]) == 0
+        manifest = json.loads((tmp_path / model / "manifest.json").read_text())
+        assert json.dumps(manifest).count(model) >= 1
+        data[model] = load_dataset(tmp_path / model).recordings[0].samples
+    assert not np.array_equal(data["physical"], data["calibrated"])
+    assert main([*argv, "--out", str(tmp_path / "bad"), "--rod-model", "magic"]) == 2
+    assert "rod_model" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+
+
 def test_reproduce_giguere2009_on_real_recordings(tmp_path, capsys):
     out = tmp_path / "rb"
     argv = ["reproduce", "giguere2009", "--data", str(MINI), "--quick", "--windows-s", "1.7",

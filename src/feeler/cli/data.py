@@ -66,6 +66,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="crunchbot2011 only: how contacts bend the whisker, cantilever "
                    "(small deflection, the default) or elastica (large deflection, sliding "
                    "contact)")
+    p.add_argument("--rod-model", default="physical", metavar="MODEL",
+                   help="giguere2009 only: physical (surfaces from physical parameters, the "
+                   "default) or calibrated (pulled towards the paper's 1 s confusions)")
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.set_defaults(func=cmd_synth, output_dirs=("out",))
 
@@ -121,7 +124,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_synth(args: argparse.Namespace) -> int:
-    from feeler.synth import WHISKER_LAWS, write_rod_dataset
+    from feeler.synth import ROD_MODELS, WHISKER_LAWS, write_rod_dataset
 
     check_real("seconds_per_class", args.seconds_per_class, low=0, low_open=True)
     check_int("runs_per_class", args.runs_per_class, low=1)
@@ -145,6 +148,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
             f"(--data {out} reads them), contacts in {out / 'contacts.npz'}"
         )
         return 0
+    check_choice("rod_model", args.rod_model, ROD_MODELS)
     with staged_dir(args.out) as tmp:
         write_rod_dataset(
             tmp,
@@ -152,6 +156,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
             runs_per_class=args.runs_per_class,
             seed=args.seed,
             difficulty=args.difficulty,
+            rod_model=args.rod_model,
         )
     print(f"wrote {args.preset} dataset to {args.out}")
     return 0
