@@ -2,7 +2,7 @@
 
 Models × feature sets × data sets under ``--protocol runs`` with the same split seeds for every
 model (:mod:`feeler.experiments.realdata`): BorealTC (IMU; IMU + wheel service; 1.7 s windows),
-the synthetic rod (4 kHz, 1 s) and the synthetic whisker set (2 kHz, 0.5 s). Then feeler's model
+the synthetic rod (4 kHz, 1 s and 4 s) and the synthetic whisker set (2 kHz, 0.5 s). Then feeler's model
 with causal smoothing on the BorealTC sets (smoothed accuracy and switch latency apart).
 
     python benchmarks/accuracy.py                      # writes benchmarks/results/accuracy.{md,json}
@@ -50,6 +50,7 @@ def _specs(borealtc: Path, synth_dir: Path, quick: bool) -> tuple[DataSpec, ...]
             feeler_main(["dataset", "synth", "--preset", preset, "--out", str(synth_dir / name),
                          "--seconds-per-class", seconds, "--runs-per-class", "6", "--seed", "0"])
         specs += [DataSpec("rod-synth-4kHz", str(synth_dir / "rod"), 1.0),
+                  DataSpec("rod-synth-4kHz-4s", str(synth_dir / "rod"), 4.0),
                   DataSpec("whisker-synth-2kHz", str(synth_dir / "whisker"), 0.5)]
     return tuple(specs)
 

@@ -263,6 +263,7 @@ _DATA_LABELS = {
     "borealtc-imu": "BorealTC IMU, 1.7 s",
     "borealtc-imu+wheel": "BorealTC IMU + wheel, 1.7 s",
     "rod-synth-4kHz": "synthetic rod, 4 kHz, 1 s",
+    "rod-synth-4kHz-4s": "synthetic rod, 4 kHz, 4 s",
     "whisker-synth-2kHz": "synthetic whisker, 2 kHz, 0.5 s",
 }
 
