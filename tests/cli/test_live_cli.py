@@ -35,6 +35,7 @@ def rings() -> set[str]:
         (["--host", "0.0.0.0"], "allow_remote"),
         (["--seconds", "-1"], "--seconds must be > 0"),
         (["--localize", "kalman"], "unknown --localize filter 'kalman'"),
+        (["--smooth-switch-rate", "1.5"], "smooth_switch_rate"),
     ],
 )
 def test_bad_input_is_a_clear_error_with_exit_status_2(argv, message, capsys):
@@ -48,7 +49,7 @@ def test_a_short_run_on_the_kinematic_robot_records_and_summarises(tmp_path, cap
     before = rings()
     out, rec = tmp_path / "s.json", tmp_path / "run.mcap"
     code = main(["live", "--robot", "sim", "--behaviour", "transition", "--seconds", "5",
-                 "--json", str(out), "--record", str(rec)])
+                 "--smooth-switch-rate", "0.05", "--json", str(out), "--record", str(rec)])
     assert code == 0
     s = json.loads(out.read_text())
     assert tuple(s) == (*SUMMARY_KEYS, "provenance") and s["provenance"]["seed"] == 0
@@ -65,6 +66,10 @@ def test_a_short_run_on_the_kinematic_robot_records_and_summarises(tmp_path, cap
         reader = make_reader(fh)
         events = [json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/event"])]
         odo = [json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/odometry"])]
+    with open(rec, "rb") as fh:  # smoothed beside the per-window result, a distribution
+        res = [json.loads(m.data) for _, _, m in make_reader(fh).iter_messages(topics=["/result"])]
+    assert all(r["smoothed_label"] in r["classes"] for r in res)
+    assert all(abs(sum(r["smoothed"]) - 1.0) < 1e-9 for r in res)
     assert len(events) == 1 and events[0]["kind"] == "transition"
     assert events[0]["from"] != events[0]["to"]
     assert odo[-1]["dx_m"] == 0.0 and events[0]["pose"][0] > 0.05  # drove, then stopped

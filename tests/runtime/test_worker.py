@@ -88,3 +88,28 @@ def test_a_model_that_does_not_fit_the_ring_is_refused(rng):
     with RingWriter(2, 4000, rate_hz=4000.0) as w, RingReader(w.name) as r:
         with pytest.raises(DataError, match="Hz"):
             ClassifierWorker(tm, r)
+
+
+def test_a_smoothing_worker_follows_its_smoother_and_keeps_the_per_window_result(rng):
+    from feeler.models import CausalSmoother
+
+    X, y = two_textures(rng)
+    nb = StationaryNaiveBayes(n_bins=32).fit(X, y)
+    tm = TrainedModel(nb, window_s=0.1, rate_hz=2000.0, channels=("wx", "wy"),
+                      classes=tuple(nb.classes_))
+    ref = CausalSmoother(2, 0.05)
+    with RingWriter(2, 4000, rate_hz=2000.0) as w, RingReader(w.name) as r:
+        worker = ClassifierWorker(tm, r, smooth_switch_rate=0.05)
+        results = []
+        for i in (0, 1, 2, -1):  # three vinyl windows, then one rough carpet
+            w.write(X[i])
+            results.append(worker.step())
+        with pytest.raises(ParameterError, match="switch_rate"):
+            ClassifierWorker(tm, r, smooth_switch_rate=1.5)
+    for res in results:
+        ll = np.asarray(res["loglik"])
+        p = np.exp(ll - ll.max())
+        np.testing.assert_allclose(res["smoothed"], ref.update(p / p.sum()), rtol=1e-12)
+        assert res["smoothed_label"] == res["classes"][int(np.argmax(res["smoothed"]))]
+    assert [res["smoothed_label"] for res in results[:3]] == ["vinyl"] * 3
+    assert results[-1]["label"] == "rough_carpet"  # the per-window result is unchanged

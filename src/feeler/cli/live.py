@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from feeler._files import check_output_file, write_json
+from feeler._validation import check_real
 from feeler.cli.common import add_command
 from feeler.errors import ParameterError
 from feeler.models import StationaryNaiveBayes, TrainedModel, load_model, save_model
@@ -77,6 +78,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seconds", type=float, default=10.0, help="run time, s (default 10)")
     p.add_argument("--period-s", type=float, default=0.1,
                    help="time between classifications, s (default 0.1)")
+    p.add_argument("--smooth-switch-rate", type=float, default=None, metavar="R",
+                   help="smooth the classifications causally along the run (an HMM forward "
+                   "filter): R is the probability of a terrain change between two "
+                   "classifications, e.g. 0.01 at 10 Hz for a change every 10 s; results then "
+                   "also carry 'smoothed' and 'smoothed_label' (default: off)")
     p.add_argument("--record", type=Path, default=None, metavar="OUT.mcap",
                    help="record raw samples, results and odometry to MCAP (opens in Foxglove)")
     p.add_argument("--json", type=Path, default=None, metavar="OUT",
@@ -394,6 +400,9 @@ def run_live(args: argparse.Namespace) -> dict[str, Any]:
     if not (isinstance(args.seconds, int | float) and math.isfinite(args.seconds)
             and args.seconds > 0):
         raise ParameterError(f"--seconds must be > 0, got {args.seconds}")
+    if args.smooth_switch_rate is not None:
+        check_real("smooth_switch_rate", args.smooth_switch_rate, low=0, high=1, low_open=True,
+                   high_open=True)
     robot_kind, robot_port = parse_kind(args.robot, ("sim", "pty", "serial"), "robot")
     if args.behaviour != "none" and robot_kind is None:
         raise ParameterError(f"--behaviour {args.behaviour} needs a --robot")
@@ -418,7 +427,8 @@ def run_live(args: argparse.Namespace) -> dict[str, Any]:
         sub = Subscriber(endpoints)  # before the source: its first messages are not missed
         ring = sup.start_source(spec)
         reader = RingReader(ring["ring"], stale_s=2.0, start="oldest")
-        sup.start_worker("classifier", str(model_path), period_s=args.period_s)
+        sup.start_worker("classifier", str(model_path), period_s=args.period_s,
+                         smooth_switch_rate=args.smooth_switch_rate)
         if robot_kind is not None:
             sup.start("base", base_main, (robot_kind, robot_port, endpoints, args.behaviour,
                                           args.seed, 0.05))

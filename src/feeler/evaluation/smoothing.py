@@ -4,19 +4,19 @@ Terrain persists: a robot drives over one surface for many windows before it cha
 filter treats the classifier's probabilities divided by the training class priors as scaled
 likelihoods (a hybrid HMM) and runs the forward pass with a *sticky* transition: stay with
 probability ``1 - switch_rate``, move to each other class with ``switch_rate / (K - 1)``.
-Each output uses only the windows up to it, so it runs live exactly as it runs offline.
+Each output uses only the windows up to it, so it runs live exactly as it runs offline: the
+filter is :class:`feeler.models.CausalSmoother`, which the live classifier worker runs too.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from feeler._validation import check_real
 from feeler.errors import DataError
+from feeler.models.smoothing import CausalSmoother
 
 __all__ = ["causal_filter", "learn_switch_rate", "switch_latency"]
 
-_FLOOR = 1e-6
 
 
 def learn_switch_rate(y: np.ndarray, groups: np.ndarray, start_s: np.ndarray) -> float:
@@ -67,23 +67,13 @@ def causal_filter(
     >>> causal_filter(p, 0.05).argmax(axis=1).tolist()  # the lone doubt is smoothed over
     [0, 0, 0]
     """
-    rate = check_real("switch_rate", switch_rate, low=0, high=1, low_open=True, high_open=True)
     P = np.asarray(proba, dtype=float)
     if P.ndim != 2 or P.shape[1] < 2:
         raise DataError(f"proba must have shape (n_windows, n_classes >= 2), got {P.shape}")
-    k = P.shape[1]
-    pri = np.full(k, 1.0 / k) if prior is None else np.asarray(prior, dtype=float)
-    if pri.shape != (k,) or np.any(pri <= 0):
-        raise DataError(f"prior must be {k} positive class frequencies, got {pri!r}")
-    like = np.maximum(P, _FLOOR) / pri
-    out = np.empty_like(like)
-    alpha = np.full(k, 1.0 / k)
-    stay, move = 1.0 - rate, rate / (k - 1)
-    for t in range(len(like)):
-        pred = stay * alpha + move * (1.0 - alpha)  # sticky transition, rows sum to 1
-        a = pred * like[t]
-        alpha = a / a.sum()
-        out[t] = alpha
+    smoother = CausalSmoother(P.shape[1], switch_rate, prior=prior)
+    out = np.empty_like(P)
+    for t in range(len(P)):
+        out[t] = smoother.update(P[t])
     return out
 
 

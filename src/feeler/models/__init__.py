@@ -18,6 +18,7 @@ from feeler.models.sequence_clustering import (
     WindowClustering,
     WindowlessHMM,
 )
+from feeler.models.smoothing import CausalSmoother
 from feeler.models.windowless import WindowlessClustering, windowless_objective
 from feeler.models.windowless_knn import WindowlessKNN
 from feeler.models.windowless_linear import WindowlessLinear
@@ -27,6 +28,7 @@ __all__ = [
     "MODELS",
     "PEER_EXTRA",
     "POINTWISE_CLUSTERERS",
+    "CausalSmoother",
     "CompiledPipeline",
     "GaussianHMMClustering",
     "RadialDistanceRegressor",

@@ -238,13 +238,14 @@ class Supervisor:
         return self.ring
 
     def start_worker(self, name: str, model_path: str, *, period_s: float = 0.1,
-                     stale_s: float = 1.0) -> multiprocessing.process.BaseProcess:
+                     stale_s: float = 1.0, smooth_switch_rate: float | None = None
+                     ) -> multiprocessing.process.BaseProcess:
         """Start a classifier worker on the ring; restarted if it dies."""
         if self.ring is None or self.endpoints is None:
             raise ParameterError("start the hub and the source before a worker")
         cfg = WorkerConfig(ring=self.ring["ring"], endpoints=self.endpoints,
                            model_path=str(model_path), period_s=period_s, name=name,
-                           stale_s=stale_s)
+                           stale_s=stale_s, smooth_switch_rate=smooth_switch_rate)
         return self.start(name, worker_main, (cfg,), restart=True)
 
     def process(self, name: str) -> multiprocessing.process.BaseProcess:

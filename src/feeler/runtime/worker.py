@@ -8,7 +8,8 @@ single-window path (:func:`~feeler.runtime.lean.compile_window_scorer`) and push
 ``result`` message to the hub:
 
 ``{"worker", "kind", "classes", "loglik", "label", "start_sample", "end_sample", "start_s",
-"end_s", "sample_time_ns", "published_ns", "compute_us", "seq"}``
+"end_s", "sample_time_ns", "published_ns", "compute_us", "seq"}``, plus ``"smoothed"`` and
+``"smoothed_label"`` when the worker smooths (``smooth_switch_rate``).
 
 ``start_s``/``end_s`` are sensor time (samples / rate); ``sample_time_ns`` is the writer's
 monotonic stamp of the newest sample's block and ``published_ns`` the worker's monotonic clock
@@ -28,7 +29,7 @@ import numpy as np
 
 from feeler._validation import check_real
 from feeler.errors import DataError
-from feeler.models import TrainedModel, load_model
+from feeler.models import CausalSmoother, TrainedModel, load_model
 from feeler.runtime.hub import HubClient
 from feeler.runtime.lean import compile_window_scorer
 from feeler.runtime.ring import RingReader, WriterGone
@@ -55,6 +56,9 @@ class WorkerConfig:
     name : str, default="classifier"
     stale_s : float, default=1.0
         A writer quiet this long is taken for dead (the worker then stops).
+    smooth_switch_rate : float, optional
+        Smooth the results causally along the run (:class:`~feeler.models.CausalSmoother`):
+        the probability of a terrain change between two classifications. None: no smoothing.
     """
 
     ring: str
@@ -63,10 +67,14 @@ class WorkerConfig:
     period_s: float = 0.1
     name: str = "classifier"
     stale_s: float = 1.0
+    smooth_switch_rate: float | None = None
 
     def __post_init__(self) -> None:
         check_real("period_s", self.period_s, low=0, low_open=True)
         check_real("stale_s", self.stale_s, low=0, low_open=True)
+        if self.smooth_switch_rate is not None:
+            check_real("smooth_switch_rate", self.smooth_switch_rate, low=0, high=1,
+                       low_open=True, high_open=True)
 
 
 class ClassifierWorker:
@@ -79,6 +87,10 @@ class ClassifierWorker:
     client : HubClient, optional
         Where results go; None keeps them in :attr:`last`.
     name : str
+    smooth_switch_rate : float, optional
+        With it every result also carries ``smoothed`` (the causally filtered class
+        probabilities, :class:`~feeler.models.CausalSmoother` over the softmax of ``loglik``,
+        uniform class prior) and ``smoothed_label``; ``loglik`` and ``label`` stay per window.
 
     Attributes
     ----------
@@ -90,7 +102,7 @@ class ClassifierWorker:
     """
 
     def __init__(self, model: TrainedModel, reader: RingReader, client: HubClient | None = None,
-                 *, name: str = "classifier") -> None:
+                 *, name: str = "classifier", smooth_switch_rate: float | None = None) -> None:
         self.model = model
         self.window = reader.check_window(round(model.window_s * model.rate_hz))
         if reader.n_channels != len(model.channels):
@@ -104,6 +116,8 @@ class ClassifierWorker:
         self.score, self.kind = compile_window_scorer(model.estimator)
         self.score(np.zeros((reader.n_channels, self.window), dtype=reader.dtype))  # compile now
         self.classes = [str(c) for c in model.classes]
+        self.smoother = (None if smooth_switch_rate is None
+                         else CausalSmoother(len(self.classes), smooth_switch_rate))
         self.published = 0
         self.last: dict | None = None
         self._last_end = -1
@@ -126,6 +140,11 @@ class ClassifierWorker:
             "sample_time_ns": chunk.time_ns, "compute_us": compute_us, "seq": self.published,
             "pid": os.getpid(),
         }
+        if self.smoother is not None:
+            p = np.exp(ll - np.max(ll))
+            alpha = self.smoother.update(p / p.sum())
+            result["smoothed"] = [float(v) for v in alpha]
+            result["smoothed_label"] = self.classes[int(np.argmax(alpha))]
         result["published_ns"] = time.monotonic_ns()
         if self.client is not None:
             self.client.publish("result", result)
@@ -156,7 +175,8 @@ class ClassifierWorker:
     def from_config(cls, cfg: WorkerConfig) -> ClassifierWorker:
         model = load_model(cfg.model_path)
         reader = RingReader(cfg.ring, stale_s=cfg.stale_s)
-        return cls(model, reader, HubClient(cfg.endpoints), name=cfg.name)
+        return cls(model, reader, HubClient(cfg.endpoints), name=cfg.name,
+                   smooth_switch_rate=cfg.smooth_switch_rate)
 
     def close(self) -> None:
         self.reader.close()
