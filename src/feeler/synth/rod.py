@@ -155,8 +155,14 @@ ROBOT_ROD = RodParameters(
 
 #: The hand-dragged rod of the ``physical`` model (Table I's data): a hand's pace wanders by
 #: 20 % within a run (correlation 0.4 s) and 2 % between sessions; a 4 s window averages
-#: several of these swings, a 1 s window hardly any.
-HAND_ROD = RodParameters(speed_corr_s=0.4, speed_variation=0.2, run_speed_sigma=0.02)
+#: several of these swings, a 1 s window hardly any. The hand also clamps the rod: its free
+#: length (grip position) and its angle to the ground change as the arm swings, and a
+#: cantilever's resonance goes as the inverse square of its free length, so a grip that slides
+#: by about ±12 % moves ``f₀`` by about 25 % RMS within a run (same correlation time), where a
+#: rod clamped on the robot drifts by 2 %.
+HAND_ROD = RodParameters(
+    speed_corr_s=0.4, speed_variation=0.2, run_speed_sigma=0.02, resonance_variation=0.25,
+)
 
 #: How the rod is carried, per rod model: ``hand`` — dragged by hand at about 0.7 m/s
 #: (Table I's data); ``robot`` — :data:`ROBOT_ROD` on a robot at constant speed (Table II).
