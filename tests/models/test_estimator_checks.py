@@ -27,8 +27,10 @@ ESTIMATORS = [
     WindowlessClustering(n_restarts=2, max_iter=50),
     WindowlessLinear(n_restarts=2, max_iter=50),
     WindowlessKNN(n_restarts=2, max_iter=50),
-    GaussianHMMClustering(n_init=2, n_iter=20),
-    WindowlessHMM(n_restarts=2, n_iter=20),
+    # seeded: a check that does not set random_state would otherwise draw the EM starts from
+    # numpy's global generator, whose state depends on the tests run before
+    GaussianHMMClustering(n_init=2, n_iter=20, random_state=0),
+    WindowlessHMM(n_restarts=2, n_iter=20, random_state=0),
     WindowClustering(window=4, n_init=2),
 ]
 
