@@ -313,20 +313,21 @@ def localization_speed(root: Path) -> str:
     d = _load(root, "benchmarks/results/localization.json")
     if d is None:
         return "(no record: run `python benchmarks/localization.py`)"
-    r = d["results"]
-    t, g = r["timings_ms"], r["goals"]
-    ok = {k: "met" if v[1] else "**missed**" for k, v in g.items()}
+    r, goal = d["results"], d["settings"]["goals"]
+    t = r["timings_ms"]
+    ok = {k: "met" if v[1] else "**missed**" for k, v in r["goals"].items()}
     return "\n".join([
         "| step | time | goal |", "|---|---:|---:|",
         f"| foveal step (1331 cells, 6 observations) | {1e3 * t['foveal_step']['best_ms']:.0f} µs "
-        f"| ≤ 500 µs ({ok['foveal_step_ms']}) |",
+        f"| ≤ {1e3 * goal['foveal_step_ms']:g} µs ({ok['foveal_step_ms']}) |",
         f"| foveal step vs a per-cell Python loop of the whole step (PythonRobotics style) | "
         f"{r['ratios']['step']['robotics']:.0f}× faster (lean Python loop: "
-        f"{r['ratios']['step']['lean']:.0f}×) | ≥ 500× ({ok['ratio_per_cell_observation']}) |",
+        f"{r['ratios']['step']['lean']:.0f}×) | ≥ {goal['ratio_per_cell_observation']:g}× "
+        f"({ok['ratio_per_cell_observation']}) |",
         f"| particle filter step, 1000 particles | {t['particle_step']['best_ms']:.2f} ms | "
-        f"≤ 1 ms ({ok['particle_step_ms']}) |",
+        f"≤ {goal['particle_step_ms']:g} ms ({ok['particle_step_ms']}) |",
         f"| histogram filter step, 2 cm × 64 headings | {t['grid_step']['best_ms']:.1f} ms | "
-        f"≤ 20 ms ({ok['grid_step_ms']}) |",
+        f"≤ {goal['grid_step_ms']:g} ms ({ok['grid_step_ms']}) |",
     ])
 
 
@@ -334,19 +335,21 @@ def runtime_speed(root: Path) -> str:
     d = _load(root, "benchmarks/results/runtime.json")
     if d is None:
         return "(no record: run `python benchmarks/runtime.py`)"
-    r = d["results"]
+    r, goal = d["results"], d["settings"]["goals"]
+    ok = {k: "met" if v else "**missed**" for k, v in r["goals_met"].items()}
     rt, wk = r["round_trip"], r["worker"]
     return "\n".join([
         "| figure | measured | goal |", "|---|---:|---:|",
         f"| ring, one writer and two reader processes | {r['ring']['best_ns']:.0f} ns per slot, "
-        f"{r['ring']['lost']} lost | ≤ 300 ns |",
+        f"{r['ring']['lost']} lost | ≤ {goal['ring_ns_per_slot']:g} ns, none lost "
+        f"({ok['ring']}) |",
         f"| hub request/reply round trip (raw pyzmq REQ/REP; Pyro5 proxy) | "
         f"{rt['hub']['best_us']:.0f} µs ({rt['pyzmq']['best_us']:.0f}; "
-        f"{rt['pyro5']['best_us']:.0f}) | ≤ 100 µs |",
+        f"{rt['pyro5']['best_us']:.0f}) | ≤ {goal['hub_rtt_us']:g} µs ({ok['hub']}) |",
         f"| whisker window, naive Bayes (scikit-learn) | {wk['nb_lean']['best_us']:.1f} µs "
-        f"({wk['nb_sklearn']['best_us']:.0f}) | ≤ 20 µs |",
+        f"({wk['nb_sklearn']['best_us']:.0f}) | ≤ {goal['nb_window_us']:g} µs ({ok['nb']}) |",
         f"| 1 s rod window, the paper's MLP (scikit-learn) | {wk['mlp_lean']['best_us']:.0f} µs "
-        f"({wk['mlp_sklearn']['best_us']:.0f}) | ≤ 100 µs |",
+        f"({wk['mlp_sklearn']['best_us']:.0f}) | ≤ {goal['mlp_window_us']:g} µs ({ok['mlp']}) |",
     ])
 
 
