@@ -38,6 +38,7 @@ import numpy as np
 from feeler.errors import ParameterError
 from feeler.localization import LocalizationFilter
 from feeler.runtime.hub import HubClient, HubTimeout
+from feeler.runtime.worker import run_every
 
 __all__ = ["LocalizationWorker"]
 
@@ -145,21 +146,17 @@ class LocalizationWorker:
         A hub that stops answering raises :class:`~feeler.runtime.hub.HubTimeout` (the
         supervisor restarts the worker), unless the run is stopping.
         """
-        next_t = time.monotonic() + period_s
-        while not should_stop():
-            wait = next_t - time.monotonic()
-            if wait > 0:
-                time.sleep(wait)
+
+        def step() -> bool:
             try:
                 self.step()
             except HubTimeout:
                 if should_stop():  # the hub stopped first at the end of the run
-                    break
+                    return False
                 raise
-            now = time.monotonic()
-            next_t += period_s
-            if next_t < now:  # fell behind: a full period from now, never a burst
-                next_t = now + period_s
+            return True
+
+        run_every(period_s, step, should_stop)
         return self.published
 
     def close(self) -> None:

@@ -39,6 +39,26 @@ __all__ = ["ClassifierWorker", "WorkerConfig"]
 logger = logging.getLogger(__name__)
 
 
+def run_every(period_s: float, step: Callable[[], bool], should_stop: Callable[[], bool]
+              ) -> None:
+    """Call ``step()`` every ``period_s`` until ``should_stop()`` or ``step()`` returns False.
+
+    The schedule is fixed (no drift); after a stall the next call comes a full period later,
+    never in a burst of catch-up calls.
+    """
+    next_t = time.monotonic() + period_s
+    while not should_stop():
+        wait = next_t - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+        if not step():
+            return
+        now = time.monotonic()
+        next_t += period_s
+        if next_t < now:
+            next_t = now + period_s
+
+
 @dataclass(frozen=True)
 class WorkerConfig:
     """What a classifier worker reads, scores and where it publishes.
@@ -155,20 +175,16 @@ class ClassifierWorker:
     def run(self, period_s: float, should_stop: Callable[[], bool]) -> int:
         """Step every ``period_s`` until ``should_stop()`` or the writer is gone; returns the
         results published."""
-        next_t = time.monotonic() + period_s
-        while not should_stop():
-            wait = next_t - time.monotonic()
-            if wait > 0:
-                time.sleep(wait)
+
+        def step() -> bool:
             try:
                 self.step()
             except WriterGone:
                 logger.info("worker %s: the ring's writer is gone; stopping", self.name)
-                break
-            now = time.monotonic()
-            next_t += period_s
-            if next_t < now:  # fell behind (a stall): a full period from now, never a burst
-                next_t = now + period_s
+                return False
+            return True
+
+        run_every(period_s, step, should_stop)
         return self.published
 
     @classmethod
