@@ -27,7 +27,7 @@ import numpy as np
 
 from feeler.errors import ParameterError
 
-__all__ = ["check_choice", "check_int", "check_odd", "check_real", "check_rng"]
+__all__ = ["check_bool", "check_choice", "check_int", "check_odd", "check_real", "check_rng"]
 
 
 def check_int(
@@ -84,6 +84,13 @@ def check_odd(name: str, value: Any, *, low: int = 1) -> int:
     if v % 2 == 0:
         raise ParameterError(f"{name} must be an odd integer >= {low}, got {value!r}")
     return v
+
+
+def check_bool(name: str, value: Any) -> bool:
+    """``True`` or ``False`` (NumPy booleans too), not a truthy stand-in."""
+    if not isinstance(value, bool | np.bool_):
+        raise ParameterError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:

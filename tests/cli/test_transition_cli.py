@@ -41,6 +41,17 @@ def test_method_and_seed_are_passed(tmp_path):
     data = json.loads(out.read_text())
     assert data["method"] == "gmm" and data["config"]["seed"] == 5
     assert data["paper_success_rate"] == 1.0
+    assert data["config"]["return_path"] == "retrace" and data["config"]["refit"] is True
+
+
+def test_return_path_and_refit_are_passed(tmp_path):
+    out = tmp_path / "f.json"
+    args = _parse(["--pair", "computer_room,carpet", "--train-s", "10", "--trials", "1",
+                   "--return-path", "fresh", "--no-refit", "--json", str(out), "--no-progress"])
+    args.func(args)
+    data = json.loads(out.read_text())
+    assert data["config"]["return_path"] == "fresh" and data["config"]["refit"] is False
+    assert data["trials"][0]["crossing_s"] == 5.0  # by the clock on fresh ground
 
 
 def test_bad_inputs():

@@ -69,9 +69,27 @@ def test_counts_are_consistent(easy):
     assert res["failures"] == res["early_false"] + res["missed"]
     assert res["success_rate"] == res["successes"] / 2
     for t in res["trials"]:
-        # 5 s of B at 0.25 s hops: the first window touching A starts at 4.25 s.
-        assert t["crossing"] == 17 and t["crossing_s"] == 5.0 and t["last_ok"] == 20 + 2
+        # The return retraces 5 s of B at the robot's speed (2 % wander): the tip is back on A
+        # near 5 s, and the first window touching A (0.25 s hops, 1 s windows) is the one
+        # ending just after that.
+        assert abs(t["crossing_s"] - 5.0) < 0.15
+        assert t["crossing"] * 0.25 + 1.0 > t["crossing_s"] >= (t["crossing"] - 1) * 0.25 + 1.0
         assert t["outcome"] == classify_outcome(t["trigger"], t["crossing"], t["last_ok"])
+
+
+def test_fresh_return_crosses_by_the_clock():
+    cfg = TransitionConfig(pair=("computer_room", "carpet"), train_s=10, n_trials=1, seed=3,
+                           return_path="fresh")
+    (t,) = run_transition_trials(cfg)["trials"]
+    # 5 s of B at 0.25 s hops: the first window touching A starts at 4.25 s.
+    assert t["crossing"] == 17 and t["crossing_s"] == 5.0 and t["last_ok"] == 20 + 2
+
+
+def test_return_path_and_refit_are_checked():
+    with pytest.raises(ParameterError, match=r"return_path .beside.; valid: retrace, fresh"):
+        TransitionConfig(return_path="beside")
+    with pytest.raises(ParameterError, match="refit must be True or False"):
+        TransitionConfig(refit="yes")
 
 
 def test_easy_pair_is_learned_without_labels(easy):

@@ -169,6 +169,7 @@ def test_single_component_is_the_sample_gaussian():
         (dict(reg_covar=0.0), "reg_covar"),
         (dict(min_weight=0.5), "min_weight"),
         (dict(n_components=4, min_weight=0.25), "min_weight"),
+        (dict(refit=1), "refit must be True or False"),
     ],
 )
 def test_bad_parameters(params, match):
@@ -228,3 +229,22 @@ def test_block_parameter():
     assert best_permutation_accuracy(z, em.labels_) < 0.8
     assert best_permutation_accuracy(z, temporal.labels_) > 0.85
     assert temporal.objective_ < em.objective_  # the lower J is the right answer here
+
+
+def test_refit_keeps_the_split_and_gives_each_gaussian_its_samples_spread():
+    X, z = switching_sequence(**SWITCHING, rng=np.random.default_rng(0))
+    plain = WindowlessClustering(random_state=0).fit(X)
+    refit = WindowlessClustering(random_state=0, refit=True).fit(X)
+    # the refit starts from the windowless posteriors: (nearly) the same split ...
+    assert best_permutation_accuracy(plain.labels_, refit.labels_) > 0.95
+    assert best_permutation_accuracy(z, refit.labels_) > 0.8
+    # ... and its Gaussians are the weighted sample moments of the plain fit's posteriors
+    P = plain.predict_proba(X)
+    for i in range(2):
+        w = P[:, i] / P[:, i].sum()
+        mu = w @ X
+        np.testing.assert_allclose(refit.means_[i], mu, rtol=1e-8)
+        cov = (w[:, None] * (X - mu)).T @ (X - mu)
+        np.testing.assert_allclose(refit.covariances_[i], cov, rtol=1e-4)
+    np.testing.assert_allclose(refit.weights_, P.mean(axis=0), rtol=1e-10)
+    assert not np.allclose(plain.covariances_, refit.covariances_, rtol=1e-3)

@@ -11,8 +11,10 @@ from feeler.errors import ParameterError
 from feeler.signals import Recording, load_folder, make_windows, read_wav, write_wav
 from feeler.synth import (
     GIGUERE2009_SURFACES,
+    rig_rod,
     run_seed,
     synth_rod_dataset,
+    synth_rod_out_and_back,
     synth_rod_recording,
     synth_rod_sequence,
     write_rod_dataset,
@@ -163,3 +165,41 @@ def test_a_surface_met_twice_in_a_drive_keeps_its_parameters():
     assert carpet["name"] == "carpet"
     x = rec.samples[0]
     assert not np.array_equal(x[:800], x[1600:2400])  # but its own stretch of ground
+
+
+def _joint_times(x: np.ndarray, rate_hz: float) -> np.ndarray:
+    """Times of the tile-joint impacts: one per cluster of peaks above half the largest."""
+    big = np.flatnonzero(np.abs(x) > 0.5 * np.abs(x).max()) / rate_hz
+    return big[np.concatenate(([True], np.diff(big) > 0.2))]
+
+
+def test_out_and_back_retraces_the_ground_in_reverse():
+    kw = dict(speed_mps=0.15, rod=rig_rod("robot"), bits=None)
+    rec = synth_rod_out_and_back([("computer_room", 8.0)], 8.0, rng=5, **kw)
+    rate, n = rec.rate_hz, 32_000
+    out, back = _joint_times(rec.samples[0, :n], rate), _joint_times(rec.samples[0, n:], rate)
+    # 1.2 m of raised floor: the joints met on the way out are met again, mirrored about the
+    # turn (the speed wanders by 2 %, so within 0.1 s), and no others.
+    assert out.size >= 1 and back.size == out.size
+    np.testing.assert_allclose(np.sort(8.0 - back), out, atol=0.1)
+    # a drive on over fresh ground of the same floor meets its joints elsewhere
+    on = synth_rod_sequence([("computer_room", 8.0), ("computer_room", 8.0)], rng=5, **kw)
+    fresh = _joint_times(on.samples[0, n:], rate)
+    assert not (fresh.size == out.size and np.allclose(np.sort(8.0 - fresh), out, atol=0.1))
+
+
+def test_out_and_back_labels_follow_the_tip():
+    kw = dict(speed_mps=0.15, rod=rig_rod("robot"))
+    rec = synth_rod_out_and_back([("carpet", 2.0), ("wood", 1.0)], 4.0, rng=2, **kw)
+    labels = [s.label for s in rec.segments]
+    assert labels == ["carpet", "wood", "wood", "carpet"]
+    turn = rec.metadata["turn_s"]
+    assert turn == 3.0 and rec.segments[2].start_s == 3.0 and rec.segments[-1].end_s == 7.0
+    # back on carpet after about the outbound second on wood (the speed wanders by 2 %)
+    assert abs(rec.segments[3].start_s - turn - 1.0) < 0.05
+    assert rec.n_samples == 28_000
+    # the outbound part is the sequence's own drive (same streams) up to the turn
+    seq = synth_rod_sequence([("carpet", 2.0), ("wood", 1.0)], rng=2, **kw)
+    assert rec.metadata["presets"] == seq.metadata["presets"]
+    with pytest.raises(ParameterError, match="back_s must be"):
+        synth_rod_out_and_back([("carpet", 1.0)], 0.0, rng=0)

@@ -9,6 +9,7 @@ from feeler.cli.common import add_command, dump_json, progress
 from feeler.experiments.transition import (
     METHODS,
     PAPER_TABLE2,
+    RETURN_PATHS,
     Table2Config,
     TransitionConfig,
     run_table2,
@@ -25,6 +26,16 @@ def _pair(text: str) -> tuple[str, ...]:
     return parts
 
 
+def _add_return_options(t: argparse.ArgumentParser) -> None:
+    t.add_argument("--return-path", choices=RETURN_PATHS, default="retrace",
+                   help="ground of the return drive: retrace (back along the robot's own line, "
+                   "over the training ground in reverse; default) or fresh (new ground of the "
+                   "same surfaces, crossing at S/2 by the clock)")
+    t.add_argument("--no-refit", dest="refit", action="store_false",
+                   help="windowless: keep the Gaussians the objective left instead of refitting "
+                   "them by maximum likelihood to its split before the return drive")
+
+
 def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add the ``transition`` command to the ``feeler sim`` sub-commands."""
     defaults = TransitionConfig()
@@ -39,8 +50,9 @@ def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.
                   "sim transition --pair terrazzo,tiled_linoleum --train-s 80 --json t.json"],
         details="Drive straight at 0.15 m/s over surface A then B (crossing in the middle "
         "of the training time), train a two-Gaussian model on the unlabelled, time-ordered "
-        "window features (paper-8 → standardise → PCA 2) by the windowless method or EM, turn "
-        "180° and drive back from B; stop at the first change of class after at least ten "
+        "window features (paper-8 → standardise → PCA 2) by the windowless method (its "
+        "Gaussians then refitted to its split) or EM, turn 180° and drive back over the same "
+        "ground from B; stop at the first change of class after at least ten "
         "consistent classifications. A trial succeeds when the stop is just past the real "
         "crossing; a stop before it is an early false detection.",
     )
@@ -67,6 +79,7 @@ def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.
                    f"{defaults.confirm}; >1 is a debouncing variant, not the paper's rule)")
     t.add_argument("--speed", type=float, default=defaults.speed_mps,
                    help=f"drive speed, m/s (default {defaults.speed_mps:g})")
+    _add_return_options(t)
     t.add_argument("--json", default=None, metavar="OUT",
                    help="write the results as JSON ('-': stdout)")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -78,7 +91,8 @@ def cmd_transition(args: argparse.Namespace) -> int:
     cfg = TransitionConfig(
         pair=tuple(args.pair), train_s=args.train_s, n_trials=args.trials, method=args.method,
         seed=args.seed, window_s=args.window_s, hop_s=args.hop_s, tolerance=args.tolerance,
-        speed_mps=args.speed, confirm=args.confirm,
+        speed_mps=args.speed, confirm=args.confirm, return_path=args.return_path,
+        refit=args.refit,
     )
     with progress(cfg.n_trials, "trials", enabled=not args.no_progress) as tick:
         rec = run_transition(cfg, progress=tick)
@@ -113,6 +127,7 @@ def register_table2(sim_subparsers: argparse._SubParsersAction) -> argparse.Argu
     t.add_argument("--methods", default=",".join(defaults.methods),
                    help=f"comma-separated methods (of {', '.join(METHODS)})")
     t.add_argument("--seed", type=int, default=defaults.seed, help="root seed")
+    _add_return_options(t)
     t.add_argument("--json", default=None, metavar="OUT",
                    help="write the results as JSON ('-': stdout)")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -122,7 +137,8 @@ def register_table2(sim_subparsers: argparse._SubParsersAction) -> argparse.Argu
 
 def cmd_table2(args: argparse.Namespace) -> int:
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
-    cfg = Table2Config(n_trials=args.trials, seed=args.seed, methods=methods)
+    cfg = Table2Config(n_trials=args.trials, seed=args.seed, methods=methods,
+                       return_path=args.return_path, refit=args.refit)
     total = len(PAPER_TABLE2) * len(methods) * cfg.n_trials
     with progress(total, "trials", enabled=not args.no_progress) as tick:
         rec = run_table2(cfg, progress=tick)

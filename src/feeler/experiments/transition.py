@@ -9,12 +9,18 @@ and stops when it detects the transition back to A.
 
 Reading of the paper used here (it only says "drives straight over two surfaces for a set
 time"): the crossing is in the **middle** of the training drive, so the robot spends ``S/2``
-on A and ``S/2`` on B; after the turn it drives ``S/2`` over B again, then onto A (``extra_s``
-more seconds of A are simulated so a late trigger can be seen). The whole trial is one
-continuous drive of :func:`feeler.synth.synth_rod_sequence` at ``speed_mps`` —
-``[(A, S/2), (B, S/2), (B, S/2), (A, extra_s)]`` — so the rod, its speed process and each
-surface's run parameters are shared by training and return (a surface met twice keeps its
-parameters); the turn itself takes no time.
+on A and ``S/2`` on B; after the turn it drives back over B, then onto A (``extra_s`` more
+seconds so a late trigger can be seen). The whole trial is one continuous drive at
+``speed_mps``, so the rod, its speed process and each surface's run parameters are shared by
+training and return; the turn itself takes no time. ``return_path`` says what ground the
+return meets:
+
+- ``"retrace"`` (default): the robot turns on the spot and drives back along its own line, so
+  the rod tip retraces the training ground in reverse -- the same patches and joints -- and
+  reaches A where the boundary really is (:func:`feeler.synth.synth_rod_out_and_back`);
+- ``"fresh"``: the return meets new ground of the same two surfaces and crosses at ``S/2``
+  by the clock, ``[(A, S/2), (B, S/2), (B, S/2), (A, extra_s)]`` in one
+  :func:`feeler.synth.synth_rod_sequence` (a robot that drives back beside its track).
 
 Decision rule (:func:`detect_transition`): the classifier is pointwise, so classifying each new
 window as it completes is the same as classifying the windows in order. The robot first needs
@@ -39,7 +45,7 @@ import numpy as np
 from sklearn.decomposition import PCA
 from sklearn.preprocessing import StandardScaler
 
-from feeler._validation import check_choice, check_int, check_real
+from feeler._validation import check_bool, check_choice, check_int, check_real
 from feeler.control.transition import OUTCOMES, classify_outcome, detect_transition
 from feeler.errors import ParameterError
 from feeler.evaluation import run_tasks
@@ -47,11 +53,18 @@ from feeler.experiments.record import ExperimentRecord, provenance
 from feeler.features import FeatureExtractor
 from feeler.models import POINTWISE_CLUSTERERS, make_clusterer
 from feeler.signals.windows import frame
-from feeler.synth import ROD_MODELS, ROD_PRESETS, rig_rod, synth_rod_sequence
+from feeler.synth import (
+    ROD_MODELS,
+    ROD_PRESETS,
+    rig_rod,
+    synth_rod_out_and_back,
+    synth_rod_sequence,
+)
 
 __all__ = [
     "METHODS",
     "PAPER_TABLE2",
+    "RETURN_PATHS",
     "TABLE2_METHODS",
     "Table2Config",
     "TransitionConfig",
@@ -65,6 +78,8 @@ __all__ = [
 #: window (so it can classify online); the report's Table II runs three of them.
 METHODS = POINTWISE_CLUSTERERS
 TABLE2_METHODS = ("windowless", "windowless-linear", "gmm")
+#: What ground the return drive meets (see the module docstring).
+RETURN_PATHS = ("retrace", "fresh")
 
 #: The paper's Table II: pair -> training time (s), successes, trials (read-only).
 PAPER_TABLE2 = MappingProxyType({
@@ -124,6 +139,14 @@ class TransitionConfig:
     rig : {"hand", "robot"}
         The rod and how it is carried (:func:`feeler.synth.rig_rod`); the paper's Table II ran
         on a robot.
+    return_path : {"retrace", "fresh"}
+        The ground of the return drive (module docstring).
+    refit : bool
+        For ``method="windowless"``: refit the two Gaussians by maximum likelihood to the
+        split the windowless objective found before the return drive
+        (:class:`~feeler.models.WindowlessClustering` ``refit``; default True). The objective
+        fixes the split but not the Gaussians' shapes, and the return drive classifies
+        windows the training never saw.
     """
 
     pair: tuple[str, str] = ("computer_room", "carpet")
@@ -142,10 +165,14 @@ class TransitionConfig:
     n_restarts: int = 3
     rod_model: str = "physical"
     rig: str = "robot"
+    return_path: str = "retrace"
+    refit: bool = True
 
     def __post_init__(self) -> None:
         check_choice("rod_model", self.rod_model, ROD_MODELS)
         check_choice("rig", self.rig, ("hand", "robot"))
+        check_choice("return_path", self.return_path, RETURN_PATHS)
+        check_bool("refit", self.refit)
         pair = self.pair
         if isinstance(pair, str):
             pair = tuple(t.strip() for t in pair.split(","))
@@ -205,8 +232,10 @@ def _windows(x: np.ndarray, start: int, stop: int, n_win: int, n_hop: int) -> np
     return frame(np.ascontiguousarray(x[start:stop]), frame_length=n_win, hop_length=n_hop)
 
 
-def _fit_model(Z: np.ndarray, method: str, n_restarts: int, seed: int):
+def _fit_model(Z: np.ndarray, method: str, n_restarts: int, seed: int, refit: bool = False):
     starts = {"n_init": n_restarts} if method == "gmm" else {"n_restarts": n_restarts}
+    if method == "windowless":
+        starts["refit"] = refit
     return make_clusterer(method, 2, random_state=seed, **starts).fit(Z)
 
 
@@ -215,20 +244,26 @@ def run_transition_trial(config: TransitionConfig, rng: np.random.Generator) -> 
 
     Returns a dict with ``outcome``, ``trigger`` / ``crossing`` / ``last_ok`` (return-window
     indices: the stop, the first window touching A, the last window still a success),
-    ``trigger_s`` / ``crossing_s`` (return-drive time at the end of those windows, s, the
-    true crossing at ``train_s / 2``), ``labels`` (return labels up to the stop) and
-    ``seconds`` (wall time).
+    ``trigger_s`` (return-drive time at the end of the trigger window, s), ``crossing_s`` (the
+    return-drive time at which the tip is back on A, s: ``train_s / 2`` with
+    ``return_path="fresh"``), ``labels`` (return labels up to the stop) and ``seconds`` (wall
+    time).
     """
     t0 = time.perf_counter()
     a, b = config.pair
     half = config.train_s / 2
     r_sig, r_model = rng.spawn(2)
     rate = 4000.0
-    rec = synth_rod_sequence(
-        [(a, half), (b, half), (b, half), (a, config.extra_s)], rng=r_sig,
-        speed_mps=config.speed_mps, difficulty=config.difficulty, rate_hz=rate,
-        run_id=f"{a}>{b}>{a}", rod=rig_rod(config.rig, config.rod_model), rod_model=config.rod_model,
-    )
+    common = dict(rng=r_sig, speed_mps=config.speed_mps, difficulty=config.difficulty,
+                  rate_hz=rate, run_id=f"{a}>{b}>{a}", rod=rig_rod(config.rig, config.rod_model),
+                  rod_model=config.rod_model)
+    if config.return_path == "retrace":
+        rec = synth_rod_out_and_back([(a, half), (b, half)], half + config.extra_s, **common)
+        # the return-drive sample where the tip is back on A
+        crossing_n = int(round((rec.segments[-1].start_s - rec.metadata["turn_s"]) * rate))
+    else:
+        rec = synth_rod_sequence([(a, half), (b, half), (b, half), (a, config.extra_s)], **common)
+        crossing_n = int(round(half * rate))
     x = rec.samples[0]
     n_win = int(round(config.window_s * rate))
     n_hop = int(round(config.hop_s * rate))
@@ -240,14 +275,13 @@ def run_transition_trial(config: TransitionConfig, rng: np.random.Generator) -> 
     pca = PCA(n_components=2, random_state=0)
     Z_train = pca.fit_transform(scaler.transform(fx.transform(W_train)))
     seed = int(r_model.integers(2**31 - 1))
-    model = _fit_model(Z_train, config.method, config.n_restarts, seed)
+    model = _fit_model(Z_train, config.method, config.n_restarts, seed, config.refit)
     # Real time: each window is classified on its own as it completes (a pointwise model), so
     # classifying them in order and stopping at the trigger is the same computation.
     Z_ret = pca.transform(scaler.transform(fx.transform(W_ret)))
     labels = model.predict_proba(Z_ret).argmax(axis=1)
     trigger = detect_transition(labels, min_consistent=config.min_consistent,
                                 confirm=config.confirm)
-    crossing_n = int(round(half * rate))  # return-drive sample of the crossing
     starts = np.arange(W_ret.shape[0]) * n_hop
     crossing = int(np.argmax(starts + n_win > crossing_n))
     full = int(np.argmax(starts >= crossing_n))
@@ -261,7 +295,7 @@ def run_transition_trial(config: TransitionConfig, rng: np.random.Generator) -> 
         "crossing": crossing,
         "last_ok": last,
         "trigger_s": None if trigger is None else float(end_s[trigger]),
-        "crossing_s": half,
+        "crossing_s": crossing_n / rate,
         "labels": labels[: len(labels) if trigger is None else trigger + 1].tolist(),
         "train_labels": train_labels.tolist(),
         "seed": seed,
@@ -339,7 +373,8 @@ def run_transition(config: TransitionConfig, *, command: str | None = None,
 class Table2Config:
     """The paper's three pairs (:data:`PAPER_TABLE2`) × ``methods``, ``n_trials`` each.
 
-    ``hop_s``, ``speed_mps``, ``rod_model`` and ``rig`` go to every :class:`TransitionConfig`.
+    ``hop_s``, ``speed_mps``, ``rod_model``, ``rig``, ``return_path`` and ``refit`` go to
+    every :class:`TransitionConfig`.
     """
 
     n_trials: int = 20
@@ -349,10 +384,14 @@ class Table2Config:
     speed_mps: float = 0.15
     rod_model: str = "physical"
     rig: str = "robot"
+    return_path: str = "retrace"
+    refit: bool = True
 
     def __post_init__(self) -> None:
         check_choice("rod_model", self.rod_model, ROD_MODELS)
         check_choice("rig", self.rig, ("hand", "robot"))
+        check_choice("return_path", self.return_path, RETURN_PATHS)
+        check_bool("refit", self.refit)
         check_int("n_trials", self.n_trials, low=1)
         check_int("seed", self.seed, low=0)
         for m in self.methods:
@@ -371,7 +410,8 @@ def run_table2(config: Table2Config, *, command: str | None = None,
             cfg = TransitionConfig(pair=(a, b), train_s=paper["train_s"], method=method,
                                    n_trials=config.n_trials, seed=config.seed,
                                    hop_s=config.hop_s, speed_mps=config.speed_mps,
-                                   rod_model=config.rod_model, rig=config.rig)
+                                   rod_model=config.rod_model, rig=config.rig,
+                                   return_path=config.return_path, refit=config.refit)
             res = run_transition_trials(cfg, progress=progress)
             rows.append({
                 **{k: res[k] for k in ("pair", "train_s", "method", "successes", "failures",

@@ -32,7 +32,7 @@ from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from feeler._validation import check_int, check_real
+from feeler._validation import check_bool, check_int, check_real
 from feeler.errors import DataError, ParameterError
 
 __all__ = [
@@ -329,6 +329,14 @@ class WindowlessClustering(_WindowlessBase):
         below ``min_weight`` costs ``100 n Σ_i ((min_weight − mass_i)/min_weight)²`` — far more
         than ``J`` of any spread-out solution. A tiny constant in each variance keeps ``J``
         finite when a posterior column is constant.
+    refit : bool, default=False
+        After the windowless fit, refit every Gaussian by maximum likelihood to the samples
+        its posteriors claim (one M-step: weights, means and covariances from the training
+        posteriors, ``reg_covar`` added to each variance). ``J`` fixes the split but not the
+        shapes (see Notes): with a few dozen samples the optimiser can leave one Gaussian a
+        needle or a stripe that serves the training split and claims nothing of its own
+        class a little way off it. The refit keeps the split and gives the Gaussians the
+        spread of their samples, so new samples are classified by where they lie.
     random_state : int, RandomState or None
         Seeds of the EM initialisations; same value ⇒ same fit.
 
@@ -383,6 +391,7 @@ class WindowlessClustering(_WindowlessBase):
         reg_covar: float = 1e-6,
         block: int = 10,
         min_weight: float = 0.05,
+        refit: bool = False,
         random_state=None,
     ) -> None:
         self.n_components = n_components
@@ -391,10 +400,12 @@ class WindowlessClustering(_WindowlessBase):
         self.reg_covar = reg_covar
         self.block = block
         self.min_weight = min_weight
+        self.refit = refit
         self.random_state = random_state
 
     def _check_params(self):
         check_real("reg_covar", self.reg_covar, low=0.0, low_open=True)
+        check_bool("refit", self.refit)
         return super()._check_params()
 
     def fit(self, X, y=None, groups=None):
@@ -433,7 +444,22 @@ class WindowlessClustering(_WindowlessBase):
 
         theta, n_iter = self._optimise(_penalised, thetas(), (Z, mask, layout), bounds)
         self._mu, self._U, self.weights_, _ = layout.unpack(theta)
+        if self.refit:
+            self._refit(Z)
         return self._finish(Z, mask, n_iter)
+
+    def _refit(self, Z):
+        """One M-step from the fitted posteriors (``refit``)."""
+        P = self._proba(Z)
+        mass = P.sum(axis=0)
+        d = Z.shape[1]
+        mu = (P.T @ Z) / mass[:, None]
+        U = np.empty((mu.shape[0], d, d))
+        for i, (m, p) in enumerate(zip(mu, P.T, strict=True)):
+            D = Z - m
+            cov = (p[:, None] * D).T @ D / mass[i] + self.reg_covar * np.eye(d)
+            U[i] = _precision_cholesky(cov)
+        self._mu, self._U, self.weights_ = mu, U, mass / mass.sum()
 
     def _fit_single(self, Z, mask):
         d = Z.shape[1]

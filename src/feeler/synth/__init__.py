@@ -30,6 +30,7 @@ surfaces, a single-axis accelerometer at its tip sampled at 4 kHz with 8 bits. M
 from feeler.synth.datasets import (
     run_seed,
     synth_rod_dataset,
+    synth_rod_out_and_back,
     synth_rod_recording,
     synth_rod_sequence,
     write_rod_dataset,
@@ -127,6 +128,7 @@ __all__ = [
     "switching_sequence",
     "synth_contact_set",
     "synth_rod_dataset",
+    "synth_rod_out_and_back",
     "synth_rod_recording",
     "synth_rod_sequence",
     "synth_whisker_texture_dataset",

@@ -7,6 +7,7 @@ change when other surfaces or runs are added.
 
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import os
@@ -26,6 +27,7 @@ from feeler.synth.rod import RodParameters, as_generator, rig_rod, simulate_rod
 __all__ = [
     "run_seed",
     "synth_rod_dataset",
+    "synth_rod_out_and_back",
     "synth_rod_recording",
     "synth_rod_sequence",
     "write_rod_dataset",
@@ -265,12 +267,27 @@ def synth_rod_sequence(
     >>> [(s.label, s.end_s) for s in rec.segments]
     [('grass', 0.5), ('paving', 0.75)]
     """
-    items = list(surfaces_and_durations)
+    segments, labels, bounds = _sequence_segments(surfaces_and_durations, rate_hz, rod_model)
+    speed_mps = check_real("speed_mps", speed_mps, low=0, low_open=True)
+    difficulty = check_real("difficulty", difficulty, low=0)
+    x, info = simulate_rod(
+        segments, rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
+        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model), rod_model=rod_model,
+    )
+    segs = tuple(
+        LabelSegment(a / rate_hz, b / rate_hz, lab)
+        for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)
+    )
+    return _sequence_recording(x, segs, info, rng, run_id, rate_hz, rod_model, difficulty, bits)
+
+
+def _sequence_segments(items: Sequence[tuple[str | SurfacePreset, float]], rate_hz: float,
+                       rod_model: str):
+    """Checked ``(preset, n_samples)`` segments, their labels and sample bounds."""
+    items = list(items)
     if not items:
         raise ParameterError("surfaces_and_durations must hold at least one (surface, seconds)")
     rate_hz = check_real("rate_hz", rate_hz, low=0, low_open=True)
-    speed_mps = check_real("speed_mps", speed_mps, low=0, low_open=True)
-    difficulty = check_real("difficulty", difficulty, low=0)
     segments, labels, bounds = [], [], [0]
     for i, item in enumerate(items):
         try:
@@ -287,20 +304,81 @@ def synth_rod_sequence(
             raise ParameterError(f"item {i} ({preset.name}) is shorter than one sample")
         segments.append((preset, count))
         labels.append(preset.name)
-    x, info = simulate_rod(
-        segments, rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
-        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model), rod_model=rod_model,
-    )
-    segs = tuple(
-        LabelSegment(a / rate_hz, b / rate_hz, lab)
-        for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)
-    )
+    return segments, labels, bounds
+
+
+def _sequence_recording(x, segs, info, rng, run_id, rate_hz, rod_model, difficulty, bits,
+                        **extra: Any) -> Recording:
     meta = {
         "generator": "feeler.synth", "rod_model": rod_model, "difficulty": difficulty,
         "bits": bits, "presets": info["presets"], "rod": info["rod"], "speed_mps": info["speed_mps"],
-        "offset_mps2": info["offset_mps2"], **_seed_info(rng),
+        "offset_mps2": info["offset_mps2"], **extra, **_seed_info(rng),
     }
     return Recording(
         samples=x[np.newaxis, :], rate_hz=rate_hz, channels=CHANNELS, segments=segs,
         run_id=run_id, source=f"synth:{run_id}", metadata=meta,
     )
+
+def synth_rod_out_and_back(
+    outbound: Sequence[tuple[str | SurfacePreset, float]],
+    back_s: float,
+    *,
+    rng: np.random.Generator | np.random.SeedSequence | int,
+    run_id: str = "out-and-back",
+    difficulty: float = 1.0,
+    rate_hz: float = 4000.0,
+    speed_mps: float = 0.7,
+    bits: int | None = 8,
+    rod: RodParameters | None = None,
+    rod_model: str = "physical",
+) -> Recording:
+    """A drive over surfaces, a turn on the spot, and ``back_s`` seconds back along the same line.
+
+    The outbound stretches are those of :func:`synth_rod_sequence`; on the way back the tip
+    retraces the ground it crossed, in reverse (:func:`feeler.synth.rod.simulate_rod`,
+    ``back``), so it meets the same patches, joints and grains it was trained on, and crosses the
+    surface boundaries where they really are: the return's label segments come from where the
+    tip is, not from the clock. Past the outbound start it runs onto more of the first surface.
+
+    Parameters
+    ----------
+    outbound : sequence of (surface, duration_s)
+        Surfaces in driving order and the time spent on each before the turn.
+    back_s : float
+        Seconds driven back after the turn (> 0).
+    rng, run_id, difficulty, rate_hz, speed_mps, bits, rod, rod_model
+        As for :func:`synth_rod_recording`.
+
+    Returns
+    -------
+    Recording
+        One ``"accel"`` channel; one :class:`~feeler.signals.LabelSegment` per outbound stretch,
+        then one per surface met on the way back. ``metadata["turn_s"]`` is the time of the turn.
+
+    Examples
+    --------
+    >>> rec = synth_rod_out_and_back([("grass", 0.5), ("paving", 0.5)], 0.75, rng=0)
+    >>> [s.label for s in rec.segments]
+    ['grass', 'paving', 'paving', 'grass']
+    """
+    segments, labels, bounds = _sequence_segments(outbound, rate_hz, rod_model)
+    back_s = check_real("back_s", back_s, low=0, low_open=True)
+    n_back = int(round(back_s * rate_hz))
+    if n_back < 1:
+        raise ParameterError(f"back_s={back_s:g} s is shorter than one sample at {rate_hz:g} Hz")
+    speed_mps = check_real("speed_mps", speed_mps, low=0, low_open=True)
+    difficulty = check_real("difficulty", difficulty, low=0)
+    x, info = simulate_rod(
+        segments, rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
+        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model),
+        rod_model=rod_model, back=n_back,
+    )
+    seg = np.asarray(info.pop("back_segments"))
+    cuts = np.concatenate(([0], np.flatnonzero(np.diff(seg)) + 1, [seg.shape[0]]))
+    turn = bounds[-1]
+    segs = [LabelSegment(a / rate_hz, b / rate_hz, lab)
+            for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)]
+    segs += [LabelSegment(float(turn + a) / rate_hz, float(turn + b) / rate_hz, labels[int(seg[a])])
+             for a, b in itertools.pairwise(cuts)]
+    return _sequence_recording(x, tuple(segs), info, rng, run_id, rate_hz, rod_model, difficulty,
+                               bits, turn_s=turn / rate_hz)

@@ -35,6 +35,7 @@ so that the paper's features and network give results like its Table I (see
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import asdict, dataclass, replace
 from types import MappingProxyType
@@ -298,16 +299,18 @@ def ballistic_contact(
     return np.asarray(out)
 
 
-def _tip_acceleration(
-    preset: SurfacePreset, dist_m: np.ndarray, *, fs: float, rod: RodParameters,
-    rng: np.random.Generator,
-) -> np.ndarray:
-    """Steps 2–5 of the module docstring for one surface: tip acceleration, m/s²."""
-    x = dist_m - dist_m[0]
+def _ground(preset: SurfacePreset, length_m: float, *, rod: RodParameters,
+            rng: np.random.Generator) -> tuple[np.ndarray, float]:
+    """Step 2's ground under the tip for ``length_m`` of path: heights on a ``rod.spacing_m``
+    grid whose sample 0 lies ``margin`` (returned) before the path's start, m."""
     margin = 4.0 * rod.tip_radius_m
-    h = surface_profile(preset, float(x[-1]) + 2 * margin, spacing_m=rod.spacing_m, rng=rng)
-    h = tip_envelope(h, spacing_m=rod.spacing_m, tip_radius_m=rod.tip_radius_m)
-    ht = np.interp(x + margin, np.arange(h.shape[0]) * rod.spacing_m, h)
+    h = surface_profile(preset, float(length_m) + 2 * margin, spacing_m=rod.spacing_m, rng=rng)
+    return tip_envelope(h, spacing_m=rod.spacing_m, tip_radius_m=rod.tip_radius_m), margin
+
+
+def _contact_acceleration(preset: SurfacePreset, ht: np.ndarray, *, fs: float,
+                          rod: RodParameters) -> np.ndarray:
+    """Steps 3–5 for a stretch of ground heights met at ``fs``: tip acceleration, m/s²."""
     ht = lowpass(ht, preset.compliance_hz, fs)
     y = ballistic_contact(
         ht, dt_s=1.0 / fs, preload_mps2=rod.preload_mps2, restitution=preset.restitution,
@@ -316,6 +319,30 @@ def _tip_acceleration(
     acc = np.zeros_like(y)
     acc[1:-1] = (y[2:] - 2.0 * y[1:-1] + y[:-2]) * (fs * fs)
     return lowpass(acc, preset.contact_hz, fs)
+
+
+def _retrace_acceleration(
+    presets: list[SurfacePreset], grounds: list[tuple[np.ndarray, float]], starts_m: np.ndarray,
+    back_m: np.ndarray, *, fs: float, rod: RodParameters,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The drive back over the outbound ground: tip acceleration and the outbound segment
+    under the tip at each sample.
+
+    ``back_m`` is the distance driven back (from 0 at the turn); the tip is at outbound position
+    ``starts_m[-1] - back_m`` and meets each segment's ground (``grounds``, from
+    :func:`_ground`) in reverse. Steps 3–5 run piecewise, one piece per segment crossed.
+    """
+    pos = starts_m[-1] - back_m
+    seg = np.clip(np.searchsorted(starts_m, pos, side="right") - 1, 0, len(presets) - 1)
+    acc = np.empty_like(pos)
+    cuts = np.concatenate(([0], np.flatnonzero(np.diff(seg)) + 1, [pos.shape[0]]))
+    for a, b in itertools.pairwise(cuts):
+        i = int(seg[a])
+        h, margin = grounds[i]
+        local = pos[a:b] - starts_m[i] + margin
+        ht = np.interp(local, np.arange(h.shape[0]) * rod.spacing_m, h)
+        acc[a:b] = _contact_acceleration(presets[i], ht, fs=fs, rod=rod)
+    return acc, seg
 
 
 # Log-normal spread of the rod parameters between runs at difficulty 1.
@@ -333,6 +360,7 @@ def simulate_rod(
     bits: int | None,
     rod: RodParameters,
     rod_model: str = "physical",
+    back: int = 0,
 ) -> tuple[np.ndarray, dict[str, Any]]:
     """One continuous drive over consecutive surfaces (the engine behind :func:`rod_signal`).
 
@@ -349,13 +377,22 @@ def simulate_rod(
         Surfaces in driving order and how many output samples each lasts.
     rate_hz, speed_mps, rng, difficulty, bits, rod, rod_model
         As for :func:`rod_signal` (``rng`` must be a Generator, ``rod`` given).
+    back : int
+        Output samples driven back after the segments: the robot turns on the spot (taking no
+        time) and the tip retraces the outbound ground in reverse -- the same heights, met in
+        the other direction, with the rod's own speed, resonance and noise going on. Past the
+        outbound start it runs onto more of the first surface (drawn with the first segment's
+        ground, which then starts that much earlier). The path is taken to be the same line
+        (no lateral offset). With ``back=0`` (the default) nothing changes.
 
     Returns
     -------
-    x : ndarray, shape (sum of n_samples,)
+    x : ndarray, shape (sum of n_samples + back,)
         Full-scale fractions in [-1, 1).
     info : dict
-        The parameters the run used: ``rod``, ``speed_mps``, ``offset_mps2``, ``presets``.
+        The parameters the run used: ``rod``, ``speed_mps``, ``offset_mps2``, ``presets``;
+        with ``back``, also ``back_segments``: the index of the segment under the tip at each
+        sample of the drive back, shape ``(back,)``.
     """
     if not isinstance(rod, RodParameters):
         raise ParameterError(f"rod must be a RodParameters, got {type(rod).__name__}")
@@ -379,19 +416,24 @@ def simulate_rod(
     n_lead = int(round(rod.lead_in_s * rate_hz))
     counts = [int(c) for _, c in segments]
     counts[0] += n_lead
+    back = check_int("back", back, low=0)
+    n_out = sum(counts) * os_
     v = drag_speed(
-        sum(counts) * os_, rate_hz=fs, speed_mps=speed_run, variation=rod_run.speed_variation,
+        n_out + back * os_, rate_hz=fs, speed_mps=speed_run, variation=rod_run.speed_variation,
         corr_s=rod.speed_corr_s, rng=r_speed,
     )
     dist = np.concatenate(([0.0], np.cumsum(v[:-1]))) / fs
+    # ground the drive back needs before the outbound start (first segment's ground extends)
+    pre = max(0.0, float(dist[-1] - 2.0 * dist[n_out])) if back else 0.0
     presets = [get_preset(surface, rod_model) for surface, _ in segments]
     names = list(dict.fromkeys(p.name for p in presets))
     r_par, r_prof = r_surf.spawn(2)
     run_params = dict(zip(names, r_par.spawn(len(names)), strict=True))
     effective: dict[str, SurfacePreset] = {}  # a surface met twice keeps its parameters
-    pieces, used = [], []
+    pieces, used, grounds, starts_m = [], [], [], []
     start = 0
-    for preset, count, r_seg in zip(presets, counts, r_prof.spawn(len(segments)), strict=True):
+    for i, (preset, count, r_seg) in enumerate(
+            zip(presets, counts, r_prof.spawn(len(segments)), strict=True)):
         if preset.name not in effective:
             effective[preset.name] = effective_preset(
                 preset, difficulty=scale, rng=run_params[preset.name], model=rod_model
@@ -399,8 +441,20 @@ def simulate_rod(
         eff = effective[preset.name]
         used.append(eff)
         stop = start + count * os_
-        pieces.append(_tip_acceleration(eff, dist[start:stop], fs=fs, rod=rod_run, rng=r_seg))
+        x = dist[start:stop] - dist[start]
+        lead = pre if i == 0 else 0.0
+        h, margin = _ground(eff, float(x[-1]) + lead, rod=rod_run, rng=r_seg)
+        ht = np.interp(x + margin + lead, np.arange(h.shape[0]) * rod_run.spacing_m, h)
+        pieces.append(_contact_acceleration(eff, ht, fs=fs, rod=rod_run))
+        grounds.append((h, margin + lead))
+        starts_m.append(float(dist[start]))
         start = stop
+    back_seg = None
+    if back:
+        starts_m.append(float(dist[n_out]))
+        acc_back, back_seg = _retrace_acceleration(
+            used, grounds, np.asarray(starts_m), dist[n_out:] - dist[n_out], fs=fs, rod=rod_run)
+        pieces.append(acc_back)
     acc = np.concatenate(pieces)
     f0 = rod_run.resonance_hz * lognormal_process(
         acc.shape[0], rate_hz=fs, sigma=rod_run.resonance_variation, corr_s=rod.speed_corr_s,
@@ -417,6 +471,8 @@ def simulate_rod(
         "offset_mps2": offset,
         "presets": [p.to_dict() for p in used],
     }
+    if back_seg is not None:
+        info["back_segments"] = back_seg[::os_]
     return x, info
 
 
