@@ -120,6 +120,11 @@ PUBLISHED: tuple[Published, ...] = (
     Published("docs/results/table2/table2.json",
               ("sim", "table2", "--trials", "20", "--json", "docs/results/table2/table2.json"),
               "table2", minutes=4.0),
+    *(Published(f"docs/results/table2/windowless_{name}.json",
+                ("sim", "table2", "--trials", "20", "--methods", "windowless", *flags, "--json",
+                 f"docs/results/table2/windowless_{name}.json"), "table2_ablation", minutes=1.5)
+      for name, flags in (("no_refit", ("--no-refit",)),
+                          ("fresh_no_refit", ("--return-path", "fresh", "--no-refit")))),
     Published("docs/results/table1/table1.json",
               ("sim", "table1", "--seeds", "0-4", "--seconds-per-class", "160", "--splits", "5",
                "--no-progress", "--json", "docs/results/table1/table1.json"),

@@ -110,6 +110,27 @@ def table2(root: Path) -> str:
     return "\n".join(lines)
 
 
+def table2_ablation(root: Path) -> str:
+    """The windowless rows of Table II with the refit and the retraced return taken away."""
+    runs = [("retraced, refitted (Table II above)", "table2.json"),
+            ("retraced, not refitted", "windowless_no_refit.json"),
+            ("fresh ground, not refitted", "windowless_fresh_no_refit.json")]
+    recs = [(label, _load(root, f"docs/results/table2/{name}")) for label, name in runs]
+    if any(d is None for _, d in recs):
+        return "(no record: run `make results`)"
+    pairs = [r["pair"] for r in recs[0][1]["rows"] if r["method"] == "windowless"]
+    lines = ["| windowless: return, Gaussians | " + " | ".join(
+        f"{' / '.join(p)}" for p in pairs) + " |", "|---|" + "---:|" * len(pairs)]
+    for label, d in recs:
+        rows = {tuple(r["pair"]): r for r in d["rows"] if r["method"] == "windowless"}
+        lines.append(f"| {label} | " + " | ".join(
+            f"{100 * rows[tuple(p)]['success_rate']:.0f} %" for p in pairs) + " |")
+    lines.append("| paper | " + " | ".join(
+        f"{100 * r['paper_success_rate']:.0f} %" for r in recs[0][1]["rows"]
+        if r["method"] == "windowless") + " |")
+    return "\n".join(lines)
+
+
 _PROTOCOL_LABELS = {"paper": "paper protocol", "runs": "by run"}
 
 
@@ -377,6 +398,7 @@ RENDERERS: dict[str, Callable[[Path], str]] = {
     "borealtc": borealtc,
     "table1": table1,
     "table2": table2,
+    "table2_ablation": table2_ablation,
     "speed_sweep": speed_sweep,
     "contour": contour,
     "distance": distance,
