@@ -70,7 +70,7 @@ def test_borealtc_first_split_matches_its_record():
     # The MLP's training follows floating-point rounding (the CPU's BLAS kernels, its threads):
     # this split has given 60.7 % (the record, an Intel Xeon), 62.7 % and 65.1 % (an AMD EPYC,
     # alone and within the whole suite). The check is that the recorded protocol reproduces
-    # within the spread between splits (std 5 points); the paper's protocol gives 85 % and more.
+    # within the spread between splits (std 5 points); the paper's protocol gives 82 to 84 %.
     assert res.accuracies[0] == pytest.approx(rec["accuracies"][0], abs=0.06)
 
 
