@@ -1,5 +1,7 @@
 """The multiband features and the derived channels."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,8 @@ from feeler.features import (
     robust_time_stats,
     spectral_shape,
 )
+from feeler.features._multiband_fused import _pairwise_sum
+from feeler.features.multiband import multiband
 
 
 def test_log_band_power_peaks_in_the_band_of_a_sine():
@@ -70,3 +74,25 @@ def test_transformer_names_and_constant_channels():
         fx.transform(X[:, :3])
     with pytest.raises(DataError, match="channels names 2"):
         MultibandFeatures(channels=["a", "b"]).fit(X)
+
+
+@pytest.mark.parametrize("n_samples", [1, 2, 3, 9, 170, 300, 4000])
+def test_compiled_set_equals_the_numpy_functions_bit_for_bit(n_samples):
+    rng = np.random.default_rng(n_samples)
+    x = rng.normal(size=(5, 3, n_samples)) * 3 + 1
+    x[0, 0] = 0.7  # a constant window: its features are rounding residue, orders and all
+    x[1, 1, : n_samples // 2] = -0.0
+    with np.errstate(all="ignore"), warnings.catch_warnings():  # one sample: no bins, nan
+        warnings.simplefilter("ignore", RuntimeWarning)
+        ref = np.concatenate([log_band_powers(x), spectral_shape(x), robust_time_stats(x)], -1)
+        got = multiband(x)
+    assert got.shape == (5, 3, len(MULTIBAND_NAMES))
+    np.testing.assert_array_equal(got, ref)
+
+
+@pytest.mark.parametrize("n", [0, 1, 7, 8, 127, 128, 129, 170, 1000, 16000])
+def test_pairwise_sum_adds_as_numpy_does(n):
+    rng = np.random.default_rng(n)
+    a = rng.normal(size=n + 3) * 10.0 ** rng.uniform(-4, 4, size=n + 3)  # rounding shows
+    frames, partial = np.empty((64, 3), dtype=np.int64), np.empty(64)
+    assert _pairwise_sum(a, 3, n, frames, partial) == np.sum(a[3:])

@@ -21,6 +21,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from feeler._validation import check_int
 from feeler.errors import DataError
+from feeler.features import _multiband_fused
 from feeler.features.extractor import _check_nd
 from feeler.features.sets import FitState, feature_set
 
@@ -167,10 +168,16 @@ def robust_time_stats(x: np.ndarray) -> np.ndarray:
 
 @feature_set("multiband", names=MULTIBAND_NAMES)
 def multiband(x: np.ndarray, state: FitState | None = None) -> np.ndarray:
-    """Log-spaced band powers, spectral shape and robust time statistics per channel."""
-    P = _periodogram(x)  # shared by the band powers and the spectral shape
-    return np.concatenate([_band_powers(P, N_LOG_BANDS), _shape(P), robust_time_stats(x)],
-                          axis=-1)
+    """Log-spaced band powers, spectral shape and robust time statistics per channel.
+
+    ``[log_band_powers(x), spectral_shape(x), robust_time_stats(x)]`` along the last axis,
+    computed in one compiled pass per row (:mod:`feeler.features._multiband_fused`); equal to
+    those numpy functions to rounding.
+    """
+    n = np.shape(x)[-1]
+    return _multiband_fused.multiband_features(
+        x, edges=_log_edges(n // 2 + 1, N_LOG_BANDS), quantiles=np.asarray(_QUANTILES)
+    )
 
 
 _TRIPLES = {"gyro_norm": ("wx", "wy", "wz"), "accel_norm": ("ax", "ay", "az")}
