@@ -6,6 +6,7 @@ Whole runs held out (the ``runs`` protocol's splits and per-split model seeds, a
 depend on the training windows, so they are computed once per data set.
 
     python benchmarks/family_candidates.py      # writes benchmarks/results/family_candidates.{md,json}
+    python benchmarks/family_candidates.py --only final --out /tmp/fc   # the final model's variants
 """
 
 from __future__ import annotations
@@ -19,10 +20,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
-from sklearn.ensemble import HistGradientBoostingClassifier
+from sklearn.base import clone
+from sklearn.ensemble import HistGradientBoostingClassifier, VotingClassifier
+from sklearn.feature_selection import SelectPercentile, f_classif
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import StandardScaler
+from sklearn.preprocessing import FunctionTransformer, StandardScaler
 from threadpoolctl import threadpool_limits
 
 import _common
@@ -31,12 +34,14 @@ from feeler.evaluation.evaluate import _split_seeds, seeded
 from feeler.evaluation.splits import RunSplit
 from feeler.features import MultibandFeatures
 from feeler.models.family import feeler_model
+from feeler.models.selection import TopFeatures
 from feeler.signals import load_dataset, make_windows
 
 
 def _trees(**kw):
-    return HistGradientBoostingClassifier(max_iter=40, learning_rate=0.25, max_leaf_nodes=15,
-                                          max_bins=63, early_stopping=False, **kw)
+    return HistGradientBoostingClassifier(**{"max_iter": 40, "learning_rate": 0.25,
+                                             "max_leaf_nodes": 15, "max_bins": 63,
+                                             "early_stopping": False, **kw})
 
 
 def _gravity(w) -> np.ndarray:
@@ -59,6 +64,41 @@ def _running_mean(w, F: np.ndarray) -> np.ndarray:
 
 
 FINAL = feeler_model().named_steps["clf"]
+_TREES, _LINEAR = (clone(e) for _, e in FINAL.estimators)
+
+
+def _vote(trees=None, linear=None) -> VotingClassifier:
+    """The final vote with its trees or its linear model replaced."""
+    return VotingClassifier([("trees", clone(_TREES) if trees is None else trees),
+                             ("linear", clone(_LINEAR) if linear is None else linear)],
+                            voting="soft")
+
+
+def _as_float32(X):
+    return np.asarray(X, dtype=np.float32)
+
+
+def _linear32(**kw):
+    """Standardise in float64, then logistic regression on float32 (half the memory traffic)."""
+    return make_pipeline(StandardScaler(), FunctionTransformer(_as_float32),
+                         LogisticRegression(C=0.3, max_iter=300, **kw))
+
+
+def _trees_on_top(k: int, **kw):
+    """The final trees on the ``k`` features with the largest ANOVA F (all if fewer)."""
+    return make_pipeline(TopFeatures(k), _trees(max_features=0.3, **kw))
+
+
+def _linear32_on_top(k: int):
+    return make_pipeline(TopFeatures(k), StandardScaler(), FunctionTransformer(_as_float32),
+                         LogisticRegression(C=0.3, max_iter=300))
+
+
+def _trees_on_best(percent: int, **kw):
+    """The final trees on the ``percent`` % of features with the largest ANOVA F."""
+    return make_pipeline(SelectPercentile(f_classif, percentile=percent),
+                         _trees(max_features=0.3, **kw))
+
 CANDIDATES = {  # name -> (extra features, classifier)
     "trees (previous model)": (None, _trees()),
     "trees, 20 rounds": (None, _trees().set_params(max_iter=20, learning_rate=0.35)),
@@ -66,6 +106,23 @@ CANDIDATES = {  # name -> (extra features, classifier)
     "logistic regression alone": (None, make_pipeline(StandardScaler(),
                                                       LogisticRegression(C=0.3, max_iter=300))),
     "vote trees 30 % + logistic (final)": (None, FINAL),
+    "final, logistic on float32": (None, _vote(linear=_linear32())),
+    "final, trees 30 rounds": (None, _vote(trees=_trees(max_features=0.3)
+                                           .set_params(max_iter=30, learning_rate=0.3))),
+    "final, trees 20 rounds": (None, _vote(trees=_trees(max_features=0.3)
+                                           .set_params(max_iter=20, learning_rate=0.35))),
+    "final, trees on the best 50 % (F test)": (None, _vote(trees=_trees_on_best(50))),
+    "final, trees on the best 25 % (F test)": (None, _vote(trees=_trees_on_best(25))),
+    "final, trees on the best 112, logistic on float32": (
+        None, _vote(trees=_trees_on_top(112), linear=_linear32())),
+    "final, trees on the best 112 30 rounds, logistic on float32": (
+        None, _vote(trees=_trees_on_top(112, max_iter=30, learning_rate=0.3),
+                    linear=_linear32())),
+    "final, trees on the best 112, logistic on float32 on the best 224": (
+        None, _vote(trees=_trees_on_top(112), linear=_linear32_on_top(224))),
+    "final, trees on the best 112 30 rounds, logistic on float32 on the best 224": (
+        None, _vote(trees=_trees_on_top(112, max_iter=30, learning_rate=0.3),
+                    linear=_linear32_on_top(224))),
     "final + gravity direction": ("gravity", FINAL),
     "final + minus run's running mean (run history)": ("running", FINAL),
 }
@@ -96,13 +153,20 @@ def render_markdown(report: dict) -> str:
     for seed in s["seeds"]:
         lines += [f"## Seed {seed}", "", "| candidate | " + " | ".join(names) + " | mean |",
                   "| --- |" + " --- |" * (len(names) + 1)]
-        for c in CANDIDATES:
+        for c in s.get("candidates", CANDIDATES):
             rs = [r for r in report["rows"] if r["candidate"] == c and r["seed"] == seed]
             cells = [f"{100 * r['accuracy_mean']:.1f} ± {100 * r['accuracy_std']:.1f}" for r in rs]
             mean = 100 * np.mean([r["accuracy_mean"] for r in rs])
             lines.append(f"| {c} | " + " | ".join(cells) + f" | {mean:.1f} |")
         lines.append("")
-    lines += ["## Machine", "", *_common.machine_lines(report["machine"])]
+    lines += ["## Cost", "", "Classifier fit + predict seconds per split (mean over splits and "
+              "seeds), on precomputed features.", "",
+              "| candidate | " + " | ".join(names) + " |", "| --- |" + " --- |" * len(names)]
+    for c in s.get("candidates", CANDIDATES):
+        cells = [np.mean([r["fit_predict_s_mean"] for r in report["rows"]
+                          if r["candidate"] == c and r["data"] == d]) for d in names]
+        lines.append(f"| {c} | " + " | ".join(f"{v:.3f}" for v in cells) + " |")
+    lines += ["", "## Machine", "", *_common.machine_lines(report["machine"])]
     return "\n".join(lines) + "\n"
 
 
@@ -112,7 +176,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
     p.add_argument("--borealtc", type=Path, default=BOREALTC)
     p.add_argument("--out", type=Path, default=None)
+    p.add_argument("--only", nargs="+", default=None, metavar="TEXT",
+                   help="only the candidates whose names contain one of these texts")
     args = p.parse_args(argv)
+    names = [c for c in CANDIDATES
+             if args.only is None or any(t in c for t in args.only)]
+    if not names:
+        p.error(f"--only {args.only} matches no candidate of {list(CANDIDATES)}")
     t0, load_start = time.perf_counter(), _common.load_average()
     cmd = _common.command(__file__, sys.argv[1:] if argv is None else argv)
     rows = []
@@ -125,10 +195,12 @@ def main(argv: list[str] | None = None) -> int:
             extra = {None: F, "gravity": np.hstack([F, _gravity(w)]),
                      "running": np.hstack([F, _running_mean(w, F)])}
             for seed in args.seeds:
-                for c, (kind, est) in CANDIDATES.items():
+                for c in names:
+                    kind, est = CANDIDATES[c]
                     r = _score(extra[kind], w.y, w.groups, est, seed, args.splits)
                     rows.append({"data": spec.name, "candidate": c, "seed": seed, **r})
     report = {"settings": {"command": cmd, "n_splits": args.splits, "seeds": args.seeds,
+                           "candidates": names,
                            "date_utc": _common.utc_now()},
               "rows": rows, "machine": _common.machine_info()}
     _common.publish(report, render_markdown, stem="family_candidates",

@@ -17,6 +17,7 @@ from feeler.models import (
     WindowlessKNN,
     WindowlessLinear,
 )
+from feeler.models.selection import TopFeatures
 
 ESTIMATORS = [
     FeatureExtractor(),
@@ -32,6 +33,7 @@ ESTIMATORS = [
     GaussianHMMClustering(n_init=2, n_iter=20, random_state=0),
     WindowlessHMM(n_restarts=2, n_iter=20, random_state=0),
     WindowClustering(window=4, n_init=2),
+    TopFeatures(k=2),
 ]
 
 

@@ -9,6 +9,7 @@ from feeler.errors import ParameterError
 from feeler.features import MultibandFeatures
 from feeler.models import TrainedModel, load_model, make_model, save_model
 from feeler.models.family import feeler_model
+from feeler.models.selection import TopFeatures
 
 
 def textures(rng, n_per_class=60, n_samples=400):
@@ -31,9 +32,14 @@ def test_structure_and_refusals():
     assert isinstance(fx, MultibandFeatures) and fx.channels == ["ax", "ay", "az"]
     assert isinstance(clf, VotingClassifier) and clf.voting == "soft"
     trees, linear = (est for _, est in clf.estimators)
-    assert isinstance(trees, HistGradientBoostingClassifier) and trees.random_state == 2
-    assert trees.max_features == 0.3
+    boost = trees.named_steps["boost"]
+    assert isinstance(boost, HistGradientBoostingClassifier) and boost.random_state == 2
+    assert boost.max_features == 0.3
+    assert isinstance(trees.named_steps["select"], TopFeatures) and trees[0].k == 112
     assert isinstance(linear[-1], LogisticRegression) and linear[-1].C == 0.3
+    assert linear.named_steps["select"].k == 224
+    with pytest.raises(ParameterError, match="tree_features"):
+        feeler_model(tree_features=0)
     with pytest.raises(ParameterError, match="max_features"):
         feeler_model(max_features=0.0)
     with pytest.raises(ParameterError, match="C"):
@@ -56,3 +62,17 @@ def test_learns_spectra_and_round_trips_through_skops(tmp_path):
     tm = TrainedModel(m, 0.1, 4000.0, ("ch0", "ch1"), tuple(m.classes_))
     back = load_model(save_model(tmp_path / "m.skops", tm))
     np.testing.assert_allclose(back.estimator.predict_proba(X), m.predict_proba(X))
+
+
+def test_trees_and_linear_model_see_the_most_separating_features():
+    rng = np.random.default_rng(1)
+    X, y = textures(rng, n_per_class=30, n_samples=200)
+    m = feeler_model(random_state=0, tree_features=10, linear_features=20).fit(X, y)
+    trees, linear = m.named_steps["clf"].estimators_
+    assert trees[0].get_support().sum() == 10 and linear[0].get_support().sum() == 20
+    assert trees.named_steps["boost"].n_features_in_ == 10
+    # the logistic regression runs on float32, its coefficients stay float64-compatible
+    assert linear.named_steps["float32"].transform(np.ones((1, 20))).dtype == np.float32
+    proba = m.predict_proba(X)
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0, rtol=1e-6)
+    assert np.mean(m.predict(X) == y) >= 0.9

@@ -5,9 +5,12 @@ channel (log-spaced log band powers, spectral shape, robust time statistics) →
 (mean of the class probabilities) of two classifiers with different biases:
 
 - ``trees``: a small gradient-boosted tree ensemble (scikit-learn's
-  :class:`HistGradientBoostingClassifier`: 40 rounds of 15-leaf trees on 63-bin histograms),
-  each split choosing among a random 30 % of the features;
-- ``linear``: logistic regression (``C = 0.3``) on standardised features.
+  :class:`HistGradientBoostingClassifier`: 40 rounds of 15-leaf trees on 63-bin histograms)
+  on the 112 features with the largest ANOVA F, each split choosing among a random 30 % of them;
+- ``linear``: logistic regression (``C = 0.3``) on the 224 largest, standardised, in float32.
+
+With 28 features per channel, the selection only acts beyond 4 channels (trees) and 8
+(logistic regression): on BorealTC's IMU (8 channels with the magnitudes) and IMU + wheel (16).
 
 Chosen by the mean per-window accuracy, whole runs held out, over four data sets: BorealTC
 (IMU; IMU + wheel service; 1.7 s windows), the synthetic rod (4 kHz, 1 s) and the synthetic
@@ -18,7 +21,12 @@ Mean % over the four sets, seed 1 / seed 2:
 - boosted trees alone (the previous model): 84.5 / 87.0;
 - trees choosing among 30 % of the features per split: 85.6 / 87.8, kept (+2 % on the rod and
   the whisker set on both seeds, BorealTC unchanged);
-- soft vote with logistic regression (this model): 86.0 / 88.6, kept;
+- soft vote with logistic regression: 86.0 / 88.6, kept;
+- the vote with the trees on the 112 features of largest ANOVA F and the logistic regression on
+  the 224 largest, in float32 (this model): 86.0 / 89.0 against 86.1 / 88.9 for the vote on all
+  features in the same run (the synthetic rod's data had changed since), for 2.5 times less
+  classifier time on BorealTC IMU + wheel (fit + predict a tenth of MiniRocket's is the goal);
+  the logistic regression on float32 alone changes no accuracy by more than 0.1 %;
 - lost: trees with 20 rounds 83.8 / 86.8; logistic regression alone 82.8 / 86.5 (-4 to -5 %
   on BorealTC); on seed 1 alone ridge 82.9, extra trees 84.0, balanced class weights,
   40 windows per leaf or depth-3 trees 84.5 to 85.4 (within the split noise); extra features
@@ -38,17 +46,24 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 from sklearn.ensemble import HistGradientBoostingClassifier, VotingClassifier
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import Pipeline
-from sklearn.preprocessing import StandardScaler
+from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
 from feeler.features import MultibandFeatures
 from feeler.models.classifiers import register_model
+from feeler.models.selection import TopFeatures
 
 __all__ = ["feeler_model"]
+
+
+def as_float32(X):
+    """``X`` as float32: the logistic regression's L-BFGS then moves half the bytes per step."""
+    return np.asarray(X, dtype=np.float32)
 
 
 @register_model("feeler")
@@ -62,6 +77,8 @@ def feeler_model(
     learning_rate: float = 0.25,
     max_features: float = 0.3,
     C: float = 0.3,
+    tree_features: int = 112,
+    linear_features: int = 224,
 ) -> Pipeline:
     """feeler's model: multiband features with derived channels → boosted trees.
 
@@ -82,13 +99,19 @@ def feeler_model(
         Fraction of the features each tree split chooses among.
     C : float
         Inverse L2 penalty of the logistic regression.
+    tree_features, linear_features : int
+        The trees see the ``tree_features`` features with the largest ANOVA F on the
+        training windows, the logistic regression the ``linear_features`` largest (all of
+        them when there are fewer: 28 per channel, so up to 4 and 8 channels); see
+        :class:`~feeler.models.selection.TopFeatures`.
 
     Returns
     -------
     Pipeline
         ``features`` (:class:`~feeler.features.MultibandFeatures`) → ``clf``, a soft
-        :class:`~sklearn.ensemble.VotingClassifier` of ``trees`` and ``linear``; takes
-        windows ``(n_windows, n_channels, n_samples)``.
+        :class:`~sklearn.ensemble.VotingClassifier` of ``trees`` (``select`` → ``boost``)
+        and ``linear`` (``select`` → ``scale`` → ``float32`` → ``logistic``); takes windows
+        ``(n_windows, n_channels, n_samples)``.
     """
     if pca is not None:
         raise ParameterError(f"pca must be None for the feeler model (boosted trees), got {pca!r}")
@@ -97,7 +120,7 @@ def feeler_model(
             f"the feeler model computes its own 'multiband' features, got features={features!r}; "
             "use --features multiband with another model to try the set alone"
         )
-    trees = HistGradientBoostingClassifier(
+    boost = HistGradientBoostingClassifier(
         max_iter=check_int("max_iter", max_iter, low=1),
         learning_rate=check_real("learning_rate", learning_rate, low=0, low_open=True),
         max_leaf_nodes=15,
@@ -106,8 +129,12 @@ def feeler_model(
         early_stopping=False,
         random_state=random_state,
     )
+    trees = Pipeline([("select", TopFeatures(check_int("tree_features", tree_features, low=1))),
+                      ("boost", boost)])
     linear = Pipeline([
+        ("select", TopFeatures(check_int("linear_features", linear_features, low=1))),
         ("scale", StandardScaler()),
+        ("float32", FunctionTransformer(as_float32)),
         ("logistic", LogisticRegression(C=check_real("C", C, low=0, low_open=True),
                                         max_iter=300)),
     ])
