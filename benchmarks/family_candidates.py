@@ -6,7 +6,7 @@ Whole runs held out (the ``runs`` protocol's splits and per-split model seeds, a
 depend on the training windows, so they are computed once per data set.
 
     python benchmarks/family_candidates.py      # writes benchmarks/results/family_candidates.{md,json}
-    python benchmarks/family_candidates.py --only final --out /tmp/fc   # the final model's variants
+    python benchmarks/family_candidates.py --only final: vote, --out /tmp/fc   # the votes only
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
-from sklearn.base import clone
 from sklearn.ensemble import HistGradientBoostingClassifier, VotingClassifier
 from sklearn.feature_selection import SelectPercentile, f_classif
 from sklearn.linear_model import LogisticRegression
@@ -64,65 +63,66 @@ def _running_mean(w, F: np.ndarray) -> np.ndarray:
 
 
 FINAL = feeler_model().named_steps["clf"]
-_TREES, _LINEAR = (clone(e) for _, e in FINAL.estimators)
 
 
-def _vote(trees=None, linear=None) -> VotingClassifier:
-    """The final vote with its trees or its linear model replaced."""
-    return VotingClassifier([("trees", clone(_TREES) if trees is None else trees),
-                             ("linear", clone(_LINEAR) if linear is None else linear)],
-                            voting="soft")
+def _linear():
+    return make_pipeline(StandardScaler(), LogisticRegression(C=0.3, max_iter=300))
+
+
+def _vote(trees, linear) -> VotingClassifier:
+    """A soft vote (mean probability) of ``trees`` and ``linear``, as the final model's."""
+    return VotingClassifier([("trees", trees), ("linear", linear)], voting="soft")
 
 
 def _as_float32(X):
     return np.asarray(X, dtype=np.float32)
 
 
-def _linear32(**kw):
-    """Standardise in float64, then logistic regression on float32 (half the memory traffic)."""
-    return make_pipeline(StandardScaler(), FunctionTransformer(_as_float32),
-                         LogisticRegression(C=0.3, max_iter=300, **kw))
-
-
-def _trees_on_top(k: int, **kw):
-    """The final trees on the ``k`` features with the largest ANOVA F (all if fewer)."""
-    return make_pipeline(TopFeatures(k), _trees(max_features=0.3, **kw))
-
-
-def _linear32_on_top(k: int):
-    return make_pipeline(TopFeatures(k), StandardScaler(), FunctionTransformer(_as_float32),
+def _linear32(k: int | None = None):
+    """Standardise in float64, then logistic regression on float32 (half the memory traffic);
+    on the ``k`` features with the largest ANOVA F if given."""
+    steps = [] if k is None else [TopFeatures(k)]
+    return make_pipeline(*steps, StandardScaler(), FunctionTransformer(_as_float32),
                          LogisticRegression(C=0.3, max_iter=300))
 
 
+def _trees_on_top(k: int, **kw):
+    """The trees (30 % of the features per split) on the ``k`` features with the largest
+    ANOVA F (all if fewer)."""
+    return make_pipeline(TopFeatures(k), _trees(max_features=0.3, **kw))
+
+
 def _trees_on_best(percent: int, **kw):
-    """The final trees on the ``percent`` % of features with the largest ANOVA F."""
+    """The trees (30 % per split) on the ``percent`` % of features with the largest ANOVA F."""
     return make_pipeline(SelectPercentile(f_classif, percentile=percent),
                          _trees(max_features=0.3, **kw))
 
+
+_T30 = {"max_iter": 30, "learning_rate": 0.3}
+_T20 = {"max_iter": 20, "learning_rate": 0.35}
 CANDIDATES = {  # name -> (extra features, classifier)
     "trees (previous model)": (None, _trees()),
-    "trees, 20 rounds": (None, _trees().set_params(max_iter=20, learning_rate=0.35)),
+    "trees, 20 rounds": (None, _trees(**_T20)),
     "trees, 30 % features per split": (None, _trees(max_features=0.3)),
-    "logistic regression alone": (None, make_pipeline(StandardScaler(),
-                                                      LogisticRegression(C=0.3, max_iter=300))),
-    "vote trees 30 % + logistic (final)": (None, FINAL),
-    "final, logistic on float32": (None, _vote(linear=_linear32())),
-    "final, trees 30 rounds": (None, _vote(trees=_trees(max_features=0.3)
-                                           .set_params(max_iter=30, learning_rate=0.3))),
-    "final, trees 20 rounds": (None, _vote(trees=_trees(max_features=0.3)
-                                           .set_params(max_iter=20, learning_rate=0.35))),
-    "final, trees on the best 50 % (F test)": (None, _vote(trees=_trees_on_best(50))),
-    "final, trees on the best 25 % (F test)": (None, _vote(trees=_trees_on_best(25))),
-    "final, trees on the best 112, logistic on float32": (
-        None, _vote(trees=_trees_on_top(112), linear=_linear32())),
-    "final, trees on the best 112 30 rounds, logistic on float32": (
-        None, _vote(trees=_trees_on_top(112, max_iter=30, learning_rate=0.3),
-                    linear=_linear32())),
-    "final, trees on the best 112, logistic on float32 on the best 224": (
-        None, _vote(trees=_trees_on_top(112), linear=_linear32_on_top(224))),
-    "final, trees on the best 112 30 rounds, logistic on float32 on the best 224": (
-        None, _vote(trees=_trees_on_top(112, max_iter=30, learning_rate=0.3),
-                    linear=_linear32_on_top(224))),
+    "logistic regression alone": (None, _linear()),
+    "vote trees 30 % + logistic (previous final)": (None, _vote(_trees(max_features=0.3),
+                                                               _linear())),
+    "vote, logistic on float32": (None, _vote(_trees(max_features=0.3), _linear32())),
+    "vote, trees 30 rounds": (None, _vote(_trees(max_features=0.3, **_T30), _linear())),
+    "vote, trees 20 rounds": (None, _vote(_trees(max_features=0.3, **_T20), _linear())),
+    "vote, trees on the best 50 % (F test)": (None, _vote(_trees_on_best(50), _linear())),
+    "vote, trees on the best 25 % (F test)": (None, _vote(_trees_on_best(25), _linear())),
+    "vote, trees on the best 112, logistic on float32": (
+        None, _vote(_trees_on_top(112), _linear32())),
+    "vote, trees on the best 112 30 rounds, logistic on float32": (
+        None, _vote(_trees_on_top(112, **_T30), _linear32())),
+    "final: trees on the best 112, logistic on float32 on the best 224": (None, FINAL),
+    "vote, trees on the best 112 30 rounds, logistic on float32 on the best 224": (
+        None, _vote(_trees_on_top(112, **_T30), _linear32(224))),
+    "vote, trees on the best 96, logistic on float32 on the best 224": (
+        None, _vote(_trees_on_top(96), _linear32(224))),
+    "vote, trees on the best 80, logistic on float32 on the best 224": (
+        None, _vote(_trees_on_top(80), _linear32(224))),
     "final + gravity direction": ("gravity", FINAL),
     "final + minus run's running mean (run history)": ("running", FINAL),
 }

@@ -96,3 +96,11 @@ def test_pairwise_sum_adds_as_numpy_does(n):
     a = rng.normal(size=n + 3) * 10.0 ** rng.uniform(-4, 4, size=n + 3)  # rounding shows
     frames, partial = np.empty((64, 3), dtype=np.int64), np.empty(64)
     assert _pairwise_sum(a, 3, n, frames, partial) == np.sum(a[3:])
+
+
+def test_transformer_equals_the_set_of_the_derived_channels():
+    X = np.random.default_rng(4).normal(size=(6, 10, 120))
+    names = ("wx", "wy", "wz", "ax", "ay", "az", "curL", "curR", "velL", "velR")
+    A, _ = derive_channels(X, names)
+    F = MultibandFeatures(channels=names).fit(X).transform(X)
+    np.testing.assert_array_equal(F, multiband(A).reshape(6, -1))

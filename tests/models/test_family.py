@@ -35,7 +35,7 @@ def test_structure_and_refusals():
     boost = trees.named_steps["boost"]
     assert isinstance(boost, HistGradientBoostingClassifier) and boost.random_state == 2
     assert boost.max_features == 0.3
-    assert isinstance(trees.named_steps["select"], TopFeatures) and trees[0].k == 112
+    assert isinstance(trees.named_steps["select"], TopFeatures) and trees[0].k == 80
     assert isinstance(linear[-1], LogisticRegression) and linear[-1].C == 0.3
     assert linear.named_steps["select"].k == 224
     with pytest.raises(ParameterError, match="tree_features"):

@@ -198,6 +198,14 @@ def derive_channels(x: np.ndarray, channels: Sequence[str]) -> tuple[np.ndarray,
     x : ndarray, shape (n_windows, n_channels, n_samples)
     channels : sequence of str, length n_channels
     """
+    extra, names = _derived(x, channels)
+    if extra is None:
+        return x, tuple(channels)
+    return np.concatenate([x, extra], axis=1), (*channels, *names)
+
+
+def _derived(x: np.ndarray, channels: Sequence[str]) -> tuple[np.ndarray | None, list[str]]:
+    """The derived channels alone, ``(n_windows, n_derived, n_samples)`` (``None`` if none)."""
     idx = {c: i for i, c in enumerate(channels)}
     extra, names = [], []
     for name, triple in _TRIPLES.items():
@@ -209,9 +217,7 @@ def derive_channels(x: np.ndarray, channels: Sequence[str]) -> tuple[np.ndarray,
         speed = np.abs(vl) + np.abs(vr)
         extra += [speed, vl - vr, cl + cr, (np.abs(cl) + np.abs(cr)) / (speed + 0.05)]
         names += ["wheel_speed", "wheel_turn", "wheel_current", "wheel_load"]
-    if not extra:
-        return x, tuple(channels)
-    return np.concatenate([x, np.stack(extra, axis=1)], axis=1), (*channels, *names)
+    return (np.stack(extra, axis=1) if extra else None), names
 
 
 class MultibandFeatures(TransformerMixin, BaseEstimator):
@@ -270,9 +276,11 @@ class MultibandFeatures(TransformerMixin, BaseEstimator):
                 f"MultibandFeatures was fitted on {self.n_channels_} channel(s), "
                 f"got windows with {W.shape[1]}"
             )
-        A, _ = derive_channels(W, self._names(W.shape[1]))
-        F = multiband(A)
-        return F.reshape(len(W), -1)
+        # the features of the derived channels apart: the same numbers as multiband() of
+        # derive_channels(W), without copying the windows into one array
+        extra, _ = _derived(W, self._names(W.shape[1]))
+        F = multiband(W).reshape(len(W), -1)
+        return F if extra is None else np.hstack([F, multiband(extra).reshape(len(W), -1)])
 
     def get_feature_names_out(self, input_features=None) -> np.ndarray:
         check_is_fitted(self, "feature_names_out_")

@@ -46,7 +46,7 @@ class TopFeatures(SelectorMixin, BaseEstimator):
     [False, True, False]
     """
 
-    def __init__(self, k: int = 112) -> None:
+    def __init__(self, k: int = 10) -> None:
         self.k = k
 
     def fit(self, X, y):
