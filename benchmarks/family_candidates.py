@@ -116,13 +116,17 @@ CANDIDATES = {  # name -> (extra features, classifier)
         None, _vote(_trees_on_top(112), _linear32())),
     "vote, trees on the best 112 30 rounds, logistic on float32": (
         None, _vote(_trees_on_top(112, **_T30), _linear32())),
-    "final: trees on the best 112, logistic on float32 on the best 224": (None, FINAL),
+    "vote, trees on the best 112, logistic on float32 on the best 224": (
+        None, _vote(_trees_on_top(112), _linear32(224))),
     "vote, trees on the best 112 30 rounds, logistic on float32 on the best 224": (
         None, _vote(_trees_on_top(112, **_T30), _linear32(224))),
     "vote, trees on the best 96, logistic on float32 on the best 224": (
         None, _vote(_trees_on_top(96), _linear32(224))),
     "vote, trees on the best 80, logistic on float32 on the best 224": (
         None, _vote(_trees_on_top(80), _linear32(224))),
+    "final: trees on the best 80 30 rounds, logistic on float32 on the best 224": (None, FINAL),
+    "vote, trees on the best 80, logistic on float32 on the best 168": (
+        None, _vote(_trees_on_top(80), _linear32(168))),
     "final + gravity direction": ("gravity", FINAL),
     "final + minus run's running mean (run history)": ("running", FINAL),
 }

@@ -5,8 +5,8 @@ channel (log-spaced log band powers, spectral shape, robust time statistics) →
 (mean of the class probabilities) of two classifiers with different biases:
 
 - ``trees``: a small gradient-boosted tree ensemble (scikit-learn's
-  :class:`HistGradientBoostingClassifier`: 40 rounds of 15-leaf trees on 63-bin histograms)
-  on the 80 features with the largest ANOVA F, each split choosing among a random 30 % of them;
+  :class:`HistGradientBoostingClassifier`: 30 rounds of 15-leaf trees on 63-bin histograms,
+  shrinkage 0.3) on the 80 features with the largest ANOVA F, each split choosing among a random 30 % of them;
 - ``linear``: logistic regression (``C = 0.3``) on the 224 largest, standardised, in float32.
 
 With 28 features per channel, the selection only acts beyond 2 channels (trees) and 8
@@ -23,14 +23,15 @@ Mean % over the four sets, seed 1 / seed 2:
 - trees choosing among 30 % of the features per split: 85.6 / 87.8, kept (+2 % on the rod and
   the whisker set on both seeds, BorealTC unchanged);
 - soft vote with logistic regression: 86.0 / 88.6, kept;
-- the vote with the trees on the 80 features of largest ANOVA F and the logistic regression on
-  the 224 largest, in float32 (this model): 86.1 / 89.3 against 86.1 / 88.9 for the vote on all
-  features in the same benchmark version (the synthetic rod's data had changed since the line
-  above); trees on the best 96 86.1 / 89.2, on the best 112 86.0 / 89.0, 112 with 30 rounds
-  85.9 / 88.8. Kept for its cost: about 2.5 times less classifier time on BorealTC IMU +
-  wheel, the goal being fit + predict within a tenth of MiniRocket's
-  (``benchmarks/feeler_cost.py``). The logistic regression on float32 alone changes no
-  accuracy by more than 0.1 %;
+- the vote with 30 rounds (shrinkage 0.3) of trees on the 80 features of largest ANOVA F and
+  the logistic regression on the 224 largest, in float32 (this model): 86.1 / 89.1 against
+  86.1 / 88.9 for the vote of 40 rounds on all features in the same benchmark version (the
+  synthetic rod's data had changed since the line above); with 40 rounds 86.1 / 89.3, trees
+  on the best 96 86.1 / 89.2, on the best 112 86.0 / 89.0, 112 with 30 rounds 85.9 / 88.8, 80
+  with the logistic regression on the best 168 86.1 / 89.2. Kept for its cost: about 3.5
+  times less classifier time on BorealTC IMU + wheel, the goal being fit + predict within a
+  tenth of MiniRocket's (``benchmarks/feeler_cost.py``). The logistic regression on float32
+  alone changes no accuracy by more than 0.1 %;
 - lost: trees with 20 rounds 83.8 / 86.8; logistic regression alone 82.8 / 86.5 (-4 to -5 %
   on BorealTC); on seed 1 alone ridge 82.9, extra trees 84.0, balanced class weights,
   40 windows per leaf or depth-3 trees 84.5 to 85.4 (within the split noise); extra features
@@ -77,8 +78,8 @@ def feeler_model(
     channels: Sequence[str] | None = None,
     pca: int | None = None,
     random_state: int | None = None,
-    max_iter: int = 40,
-    learning_rate: float = 0.25,
+    max_iter: int = 30,
+    learning_rate: float = 0.3,
     max_features: float = 0.3,
     C: float = 0.3,
     tree_features: int = 80,
