@@ -305,18 +305,29 @@ def accuracy(root: Path) -> str:
         lines.append(f"| {label} | {r['model']} | {r.get('features') or '–'} | "
                      f"{_pct(r['accuracy_mean'], r['accuracy_std'])} | "
                      f"{r['fit_seconds_mean']:.1f} | {r['predict_us_per_window']:.0f} |")
-    lines += ["", "| data | feeler − MiniRocket, points | fit time, feeler / MiniRocket | "
-              "predict time per window, feeler / MiniRocket |", "|---|---:|---:|---:|"]
+    test_size = float(st.get("test_size", 0.3))
+    lines += ["", "| data | feeler − MiniRocket, points | splits feeler wins | fit time, "
+              "feeler / MiniRocket | predict time per window, feeler / MiniRocket | "
+              f"fit + predict of {100 * test_size:.0f} % of the windows, feeler / MiniRocket |",
+              "|---|---:|---:|---:|---:|---:|"]
     by = {(r["data"], r["model"]): r for r in d["rows"]}
+
+    def cost(r):  # one split's fit, then predicting its share of held-out windows, s
+        return r["fit_seconds_mean"] + 1e-6 * r["predict_us_per_window"] * test_size * r[
+            "n_windows"]
+
     for data in dict.fromkeys(r["data"] for r in d["rows"]):
         f, m = by.get((data, "feeler")), by.get((data, "minirocket"))
         if f is None or m is None:
             continue
+        wins = sum(a > b for a, b in zip(f["accuracies"], m["accuracies"], strict=True))
         lines.append(
             f"| {_DATA_LABELS.get(data, data)} | "
             f"{100 * (f['accuracy_mean'] - m['accuracy_mean']):+.1f} | "
+            f"{wins} of {len(f['accuracies'])} | "
             f"1/{m['fit_seconds_mean'] / f['fit_seconds_mean']:.1f} | "
-            f"1/{m['predict_us_per_window'] / f['predict_us_per_window']:.1f} |")
+            f"1/{m['predict_us_per_window'] / f['predict_us_per_window']:.1f} | "
+            f"1/{cost(m) / cost(f):.1f} |")
     lines += ["", "| data (feeler model) | per window % | smoothed % | switch latency, windows "
               "(unsmoothed) |", "|---|---:|---:|---:|"]
     for r in d.get("smoothing_rows", []):
