@@ -78,6 +78,26 @@ def test_metrics_on_a_hand_case(monkeypatch):
     assert {"method", "k", "n_samples", "accuracy", "ari", "seconds"} <= set(one_off)
 
 
+class _Collapses:
+    def fit_predict(self, X, groups=None):
+        raise DataError("hmm: EM degenerated on 6 samples with k=2 (a state's covariance "
+                        "collapsed)")
+
+
+def test_a_method_that_cannot_fit_is_raised_or_recorded(monkeypatch):
+    z = np.array([0, 0, 1, 1, 1, 1])
+    monkeypatch.setitem(CLUSTERERS._items, "swapped", lambda k, rs: _Fixed(1 - z))
+    monkeypatch.setitem(CLUSTERERS._items, "collapses", lambda k, rs: _Collapses())
+    X = np.arange(6.0)[:, None]
+    with pytest.raises(DataError, match="EM degenerated"):
+        compare_methods(X, z, methods=["collapses", "swapped"], k=2)
+    bad, good = compare_methods(X, z, methods=["collapses", "swapped"], k=2, on_error="record")
+    assert bad["accuracy"] is None and bad["ari"] is None and "EM degenerated" in bad["error"]
+    assert bad["n_samples"] == 6 and good["accuracy"] == 1.0  # the others still run
+    with pytest.raises(ParameterError, match="on_error"):
+        compare_methods(X, z, methods=["swapped"], k=2, on_error="ignore")
+
+
 def test_run_lengths_sum_to_n_and_split_at_every_change():
     assert run_lengths(["a", "a", "b", "b", "b", "a"], 6).tolist() == [2, 3, 1]
     assert run_lengths(None, 7).tolist() == [7]

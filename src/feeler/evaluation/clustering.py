@@ -18,7 +18,7 @@ import numpy as np
 from sklearn.metrics import adjusted_rand_score
 from threadpoolctl import threadpool_limits
 
-from feeler._validation import check_int
+from feeler._validation import check_choice, check_int
 from feeler.errors import DataError
 from feeler.evaluation.metrics import best_permutation_accuracy
 from feeler.models.clusterers import fit_predict_sequence, make_clusterer
@@ -80,19 +80,31 @@ def compare_methods(
     groups=None,
     seed: int = 0,
     params: dict[str, dict[str, Any]] | None = None,
+    on_error: str = "raise",
 ) -> list[dict[str, Any]]:
     """Run several methods on one sequence; one dict per method.
 
     Each dict holds ``method``, ``k``, ``n_samples``, ``accuracy`` (a fraction, under the best
     label permutation), ``ari`` (adjusted Rand index) and ``seconds``. ``params`` maps a method
-    name to its keywords.
+    name to its keywords. A method that cannot fit the sequence (a :class:`DataError`, e.g. EM
+    whose every start collapses) raises with ``on_error="raise"``; with ``"record"`` its dict
+    has ``accuracy`` and ``ari`` None and the message in ``error``, and the others still run.
     """
+    check_choice("on_error", on_error, ("raise", "record"))
     z_true = np.asarray(z_true).ravel()
     params = params or {}
     out = []
     for m in methods:
-        labels, secs = cluster_sequence(X, method=m, k=k, groups=groups, seed=seed,
-                                        **params.get(m, {}))
+        try:
+            labels, secs = cluster_sequence(X, method=m, k=k, groups=groups, seed=seed,
+                                            **params.get(m, {}))
+        except DataError as exc:
+            if on_error == "raise":
+                raise
+            logger.warning("%s failed on this sequence: %s", m, exc)
+            out.append({"method": m, "k": int(k), "n_samples": int(np.shape(X)[0]),
+                        "accuracy": None, "ari": None, "seconds": None, "error": str(exc)})
+            continue
         out.append(
             {
                 "method": m,

@@ -402,7 +402,9 @@ class ClusteringTableConfig:
 
 
 def _compare(X, z, methods, k, groups, seed, params):
-    return compare_methods(X, z, methods=methods, k=k, groups=groups, seed=seed, params=params)
+    # one method failing on one sequence (EM collapsing) leaves its cell empty, not the table
+    return compare_methods(X, z, methods=methods, k=k, groups=groups, seed=seed, params=params,
+                           on_error="record")
 
 
 def run_table(config: ClusteringTableConfig, *, dataset: Dataset | None = None,

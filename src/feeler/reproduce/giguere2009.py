@@ -445,11 +445,17 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         )
         methods = sorted({r["method"] for r in res["clustering"]})
         by = {(r["data"], r["method"]): r for r in res["clustering"]}
-        rows = [
-            [d, *(f"{by[d, m]['accuracy']:.3f} / {by[d, m]['ari']:.2f}" for m in methods)]
-            for d in dict.fromkeys(r["data"] for r in res["clustering"])
-        ]
+        def cell(r):
+            return ("failed" if r["accuracy"] is None
+                    else f"{r['accuracy']:.3f} / {r['ari']:.2f}")
+
+        rows = [[d, *(cell(by[d, m]) for m in methods)]
+                for d in dict.fromkeys(r["data"] for r in res["clustering"])]
         rep.table(["data", *methods], rows)
+        failed = [r for r in res["clustering"] if r["accuracy"] is None]
+        if failed:
+            rep.paragraph("Failed cells: " + "; ".join(
+                f"{r['method']} on {r['data']}: {r['error']}" for r in failed) + ".")
         rep.paragraph(
             "The windowless objective beats the methods that pool samples (EM-GMM, k-means) on "
             "fast-switching data. On `synthetic-switching` — exactly a Gaussian HMM — the HMM, "
@@ -464,8 +470,10 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         rep.paragraph(
             "The robot drives straight at 0.15 m/s over two surfaces for the training time "
             "(crossing half-way), keeps 2 principal components of the paper-8 features, fits two "
-            "Gaussians without labels (`windowless-linear`: a logistic separator by the same "
-            "objective; `gmm`: EM), turns 180° and stops when it detects the transition "
+            "Gaussians without labels by the windowless objective, then refits them by maximum "
+            "likelihood to the split it found (`windowless-linear`: a logistic separator by the "
+            "same objective; `gmm`: EM), turns 180° and drives back along its own line, over "
+            "the training ground in reverse, and stops when it detects the transition "
             "(success: just past it, after at least ten consistent classifications). "
             f"{cfg.table2_trials} trials per row (the paper: 20); "
             "`feeler sim transition --pair A,B --train-s S --trials 20` runs one row."
