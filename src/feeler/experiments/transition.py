@@ -259,8 +259,9 @@ def run_transition_trial(config: TransitionConfig, rng: np.random.Generator) -> 
                   rod_model=config.rod_model)
     if config.return_path == "retrace":
         rec = synth_rod_out_and_back([(a, half), (b, half)], half + config.extra_s, **common)
-        # the return-drive sample where the tip is back on A
-        crossing_n = int(round((rec.segments[-1].start_s - rec.metadata["turn_s"]) * rate))
+        # the return-drive sample where the tip is back on A (after the two outbound stretches)
+        back_on_a = next(s for s in rec.segments[2:] if s.label == a)
+        crossing_n = int(round((back_on_a.start_s - rec.metadata["turn_s"]) * rate))
     else:
         rec = synth_rod_sequence([(a, half), (b, half), (b, half), (a, config.extra_s)], **common)
         crossing_n = int(round(half * rate))

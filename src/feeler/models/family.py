@@ -30,7 +30,7 @@ Mean % over the four sets, seed 1 / seed 2:
   on the best 96 86.1 / 89.2, on the best 112 86.0 / 89.0, 112 with 30 rounds 85.9 / 88.8, 80
   with the logistic regression on the best 168 86.1 / 89.2. Kept for its cost: about 3.5
   times less classifier time on BorealTC IMU + wheel, the goal being fit + predict within a
-  tenth of MiniRocket's (``benchmarks/feeler_cost.py``). The logistic regression on float32
+  tenth of MiniRocket's (``benchmarks/accuracy.py``). The logistic regression on float32
   alone changes no accuracy by more than 0.1 %;
 - lost: trees with 20 rounds 83.8 / 86.8; logistic regression alone 82.8 / 86.5 (-4 to -5 %
   on BorealTC); on seed 1 alone ridge 82.9, extra trees 84.0, balanced class weights,

@@ -22,7 +22,7 @@ from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
 from feeler.signals import LabelSegment, Recording, write_wav
 from feeler.synth.presets import GIGUERE2009_SURFACES, SurfacePreset, get_preset
-from feeler.synth.rod import RodParameters, as_generator, rig_rod, simulate_rod
+from feeler.synth.rod import RodParameters, as_generator, rig_rod, simulate_rod, stretch_bounds
 
 __all__ = [
     "run_seed",
@@ -267,19 +267,46 @@ def synth_rod_sequence(
     >>> [(s.label, s.end_s) for s in rec.segments]
     [('grass', 0.5), ('paving', 0.75)]
     """
-    segments, labels, bounds = _sequence_segments(surfaces_and_durations, rate_hz, rod_model)
+    return _drive(surfaces_and_durations, None, rng=rng, run_id=run_id, difficulty=difficulty,
+                  rate_hz=rate_hz, speed_mps=speed_mps, bits=bits, rod=rod, rod_model=rod_model)
+
+
+def _drive(items, back_s: float | None, *, rng, run_id, difficulty, rate_hz, speed_mps, bits,
+           rod, rod_model) -> Recording:
+    """:func:`synth_rod_sequence` (``back_s`` None) or :func:`synth_rod_out_and_back`."""
+    segments, labels, bounds = _sequence_segments(items, rate_hz, rod_model)
+    n_back = 0
+    if back_s is not None:
+        back_s = check_real("back_s", back_s, low=0, low_open=True)
+        n_back = int(round(back_s * rate_hz))
+        if n_back < 1:
+            raise ParameterError(
+                f"back_s={back_s:g} s is shorter than one sample at {rate_hz:g} Hz")
     speed_mps = check_real("speed_mps", speed_mps, low=0, low_open=True)
     difficulty = check_real("difficulty", difficulty, low=0)
     x, info = simulate_rod(
         segments, rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
-        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model), rod_model=rod_model,
+        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model),
+        rod_model=rod_model, back=n_back,
     )
-    segs = tuple(
-        LabelSegment(a / rate_hz, b / rate_hz, lab)
-        for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)
+    segs = [LabelSegment(a / rate_hz, b / rate_hz, lab)
+            for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)]
+    extra: dict[str, Any] = {}
+    if n_back:  # the way back: a segment per surface under the tip
+        seg, turn = np.asarray(info.pop("back_segments")), bounds[-1]
+        segs += [LabelSegment(float(turn + a) / rate_hz, float(turn + b) / rate_hz,
+                              labels[int(seg[a])])
+                 for a, b in itertools.pairwise(stretch_bounds(seg))]
+        extra["turn_s"] = turn / rate_hz
+    meta = {
+        "generator": "feeler.synth", "rod_model": rod_model, "difficulty": difficulty,
+        "bits": bits, "presets": info["presets"], "rod": info["rod"], "speed_mps": info["speed_mps"],
+        "offset_mps2": info["offset_mps2"], **extra, **_seed_info(rng),
+    }
+    return Recording(
+        samples=x[np.newaxis, :], rate_hz=rate_hz, channels=CHANNELS, segments=tuple(segs),
+        run_id=run_id, source=f"synth:{run_id}", metadata=meta,
     )
-    return _sequence_recording(x, segs, info, rng, run_id, rate_hz, rod_model, difficulty, bits)
-
 
 def _sequence_segments(items: Sequence[tuple[str | SurfacePreset, float]], rate_hz: float,
                        rod_model: str):
@@ -306,18 +333,6 @@ def _sequence_segments(items: Sequence[tuple[str | SurfacePreset, float]], rate_
         labels.append(preset.name)
     return segments, labels, bounds
 
-
-def _sequence_recording(x, segs, info, rng, run_id, rate_hz, rod_model, difficulty, bits,
-                        **extra: Any) -> Recording:
-    meta = {
-        "generator": "feeler.synth", "rod_model": rod_model, "difficulty": difficulty,
-        "bits": bits, "presets": info["presets"], "rod": info["rod"], "speed_mps": info["speed_mps"],
-        "offset_mps2": info["offset_mps2"], **extra, **_seed_info(rng),
-    }
-    return Recording(
-        samples=x[np.newaxis, :], rate_hz=rate_hz, channels=CHANNELS, segments=segs,
-        run_id=run_id, source=f"synth:{run_id}", metadata=meta,
-    )
 
 def synth_rod_out_and_back(
     outbound: Sequence[tuple[str | SurfacePreset, float]],
@@ -361,24 +376,5 @@ def synth_rod_out_and_back(
     >>> [s.label for s in rec.segments]
     ['grass', 'paving', 'paving', 'grass']
     """
-    segments, labels, bounds = _sequence_segments(outbound, rate_hz, rod_model)
-    back_s = check_real("back_s", back_s, low=0, low_open=True)
-    n_back = int(round(back_s * rate_hz))
-    if n_back < 1:
-        raise ParameterError(f"back_s={back_s:g} s is shorter than one sample at {rate_hz:g} Hz")
-    speed_mps = check_real("speed_mps", speed_mps, low=0, low_open=True)
-    difficulty = check_real("difficulty", difficulty, low=0)
-    x, info = simulate_rod(
-        segments, rate_hz=rate_hz, speed_mps=speed_mps, rng=as_generator(rng),
-        difficulty=difficulty, bits=bits, rod=rod or rig_rod("hand", rod_model),
-        rod_model=rod_model, back=n_back,
-    )
-    seg = np.asarray(info.pop("back_segments"))
-    cuts = np.concatenate(([0], np.flatnonzero(np.diff(seg)) + 1, [seg.shape[0]]))
-    turn = bounds[-1]
-    segs = [LabelSegment(a / rate_hz, b / rate_hz, lab)
-            for a, b, lab in zip(bounds[:-1], bounds[1:], labels, strict=True)]
-    segs += [LabelSegment(float(turn + a) / rate_hz, float(turn + b) / rate_hz, labels[int(seg[a])])
-             for a, b in itertools.pairwise(cuts)]
-    return _sequence_recording(x, tuple(segs), info, rng, run_id, rate_hz, rod_model, difficulty,
-                               bits, turn_s=turn / rate_hz)
+    return _drive(outbound, back_s, rng=rng, run_id=run_id, difficulty=difficulty,
+                  rate_hz=rate_hz, speed_mps=speed_mps, bits=bits, rod=rod, rod_model=rod_model)

@@ -321,6 +321,15 @@ def _contact_acceleration(preset: SurfacePreset, ht: np.ndarray, *, fs: float,
     return lowpass(acc, preset.contact_hz, fs)
 
 
+def stretch_bounds(labels: np.ndarray) -> np.ndarray:
+    """Bounds of the stretches of equal consecutive ``labels``: ``[0, ..., len(labels)]``.
+
+    >>> stretch_bounds(np.array([0, 0, 1, 1, 1, 0])).tolist()
+    [0, 2, 5, 6]
+    """
+    return np.concatenate(([0], np.flatnonzero(np.diff(labels)) + 1, [len(labels)]))
+
+
 def _retrace_acceleration(
     presets: list[SurfacePreset], grounds: list[tuple[np.ndarray, float]], starts_m: np.ndarray,
     back_m: np.ndarray, *, fs: float, rod: RodParameters,
@@ -335,8 +344,7 @@ def _retrace_acceleration(
     pos = starts_m[-1] - back_m
     seg = np.clip(np.searchsorted(starts_m, pos, side="right") - 1, 0, len(presets) - 1)
     acc = np.empty_like(pos)
-    cuts = np.concatenate(([0], np.flatnonzero(np.diff(seg)) + 1, [pos.shape[0]]))
-    for a, b in itertools.pairwise(cuts):
+    for a, b in itertools.pairwise(stretch_bounds(seg)):
         i = int(seg[a])
         h, margin = grounds[i]
         local = pos[a:b] - starts_m[i] + margin
