@@ -12,7 +12,7 @@ another scikit-learn version, a map picture PIL had doubts about) warn with
 
 from __future__ import annotations
 
-__all__ = ["DataError", "DataWarning", "FeelerError", "ParameterError"]
+__all__ = ["DataError", "DataWarning", "FeelerError", "FitWarning", "ParameterError"]
 
 
 class FeelerError(Exception):
@@ -29,3 +29,8 @@ class DataError(FeelerError, ValueError):
 
 class DataWarning(UserWarning):
     """A file was read, but something about it deserves the user's attention."""
+
+
+class FitWarning(UserWarning):
+    """A model was fitted, but part of it had to be refitted or left out to be sound
+    (see :class:`feeler.models.vote.GuardedVote`)."""

@@ -70,7 +70,17 @@ def test_evaluate_json_contract_on_borealtc(tmp_path, capsys):
     assert pct.shape == (5, 5)
     np.testing.assert_allclose(pct.sum(axis=1), 100.0, atol=1e-3)
     assert d["accuracy_mean"] > 0.3  # five terrains: chance is 0.2
-    assert "split by run" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "split by run" in printed
+    # the per-split truth: each split's test and training accuracy, the worst one printed
+    splits = d["split_accuracies"]
+    assert [s["split"] for s in splits] == [0, 1]
+    assert [s["test"] for s in splits] == d["accuracies"] == pytest.approx(d["accuracies"])
+    assert [s["train"] for s in splits] == d["train_accuracies"]
+    assert d["accuracy_worst"] == min(d["accuracies"])
+    assert d["members_refit"] == d["members_dropped"] == 0  # the MLP has no vote
+    worst = int(np.argmin(d["accuracies"]))
+    assert f"worst split {worst + 1}: {100 * d['accuracy_worst']:.2f} %" in printed
 
 
 def test_evaluate_paper_protocol_separates_easy_data(tiny_folder, tmp_path):

@@ -4,6 +4,8 @@ Add each new estimator (or a configuration that exercises a different code path)
 ``ESTIMATORS``; nothing else needs to change.
 """
 
+from sklearn.linear_model import LogisticRegression
+from sklearn.tree import DecisionTreeClassifier
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from feeler.features import FeatureExtractor
@@ -18,6 +20,7 @@ from feeler.models import (
     WindowlessLinear,
 )
 from feeler.models.selection import TopFeatures
+from feeler.models.vote import GuardedVote
 
 ESTIMATORS = [
     FeatureExtractor(),
@@ -34,6 +37,8 @@ ESTIMATORS = [
     WindowlessHMM(n_restarts=2, n_iter=20, random_state=0),
     WindowClustering(window=4, n_init=2),
     TopFeatures(k=2),
+    GuardedVote([("lr", LogisticRegression()), ("tree", DecisionTreeClassifier(random_state=0))],
+                safer={"lr": {"C": 0.1}}),
 ]
 
 

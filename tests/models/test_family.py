@@ -2,14 +2,18 @@
 
 import numpy as np
 import pytest
-from sklearn.ensemble import HistGradientBoostingClassifier, VotingClassifier
+from scipy.signal import lfilter
+from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.linear_model import LogisticRegression
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
 
-from feeler.errors import ParameterError
+from feeler.errors import DataError, FitWarning, ParameterError
 from feeler.features import MultibandFeatures
 from feeler.models import TrainedModel, load_model, make_model, save_model
-from feeler.models.family import feeler_model
+from feeler.models.family import SAFER, feeler_model
 from feeler.models.selection import TopFeatures
+from feeler.models.vote import GuardedVote
 
 
 def textures(rng, n_per_class=60, n_samples=400):
@@ -30,11 +34,12 @@ def test_structure_and_refusals():
     m = make_model("feeler", channels=("ax", "ay", "az"), random_state=2)
     fx, clf = m.named_steps["features"], m.named_steps["clf"]
     assert isinstance(fx, MultibandFeatures) and fx.channels == ["ax", "ay", "az"]
-    assert isinstance(clf, VotingClassifier) and clf.voting == "soft"
+    assert isinstance(clf, GuardedVote) and clf.safer == SAFER
+    assert fx.multiscale == "auto"
     trees, linear = (est for _, est in clf.estimators)
     boost = trees.named_steps["boost"]
     assert isinstance(boost, HistGradientBoostingClassifier) and boost.random_state == 2
-    assert boost.max_features == 0.3
+    assert boost.max_features == 0.3 and boost.l2_regularization == 0.1
     assert isinstance(trees.named_steps["select"], TopFeatures) and trees[0].k == 80
     assert isinstance(linear[-1], LogisticRegression) and linear[-1].C == 0.3
     assert linear.named_steps["select"].k == 224
@@ -44,6 +49,10 @@ def test_structure_and_refusals():
         feeler_model(max_features=0.0)
     with pytest.raises(ParameterError, match="C"):
         feeler_model(C=-1.0)
+    with pytest.raises(ParameterError, match="l2_regularization"):
+        feeler_model(l2_regularization=-0.1)
+    with pytest.raises(ParameterError, match="multiscale"):
+        feeler_model(multiscale="yes")
     with pytest.raises(ParameterError, match="pca"):
         make_model("feeler", pca=2)
     with pytest.raises(ParameterError, match="multiband"):
@@ -76,3 +85,124 @@ def test_trees_and_linear_model_see_the_most_separating_features():
     proba = m.predict_proba(X)
     np.testing.assert_allclose(proba.sum(axis=1), 1.0, rtol=1e-6)
     assert np.mean(m.predict(X) == y) >= 0.9
+
+
+def many_textures(seed, n_classes=20, n_windows=600, n_samples=400):
+    """``n_classes`` resonances (AR(2) noise, peak frequency and gain rising with the class)
+    with class sizes drawn from a Dirichlet(0.3): a few large classes and several of one or
+    two windows, as a set of many short recordings of uneven length gives."""
+    rng = np.random.default_rng(seed)
+    counts = np.maximum(rng.multinomial(n_windows, rng.dirichlet(np.full(n_classes, 0.3))), 1)
+    X, y = [], []
+    for c, n in enumerate(counts):
+        f, r = 0.02 + 0.45 * c / n_classes, 0.97
+        a = [1.0, -2 * r * np.cos(2 * np.pi * f), r * r]
+        X.append(lfilter([1.0], a, rng.normal(size=(n, n_samples + 100)), axis=-1)[:, 100:]
+                 * (1 + 0.1 * c))
+        y += [f"t{c:02d}"] * n
+    return np.concatenate(X)[:, None, :], np.array(y)
+
+
+def _old_trees(random_state):
+    """The trees as the feeler model had them: shrinkage 0.3, 30 % of features per split,
+    no L2 penalty on the leaf values."""
+    return HistGradientBoostingClassifier(
+        max_iter=30, learning_rate=0.3, max_leaf_nodes=15, max_bins=63, max_features=0.3,
+        early_stopping=False, random_state=random_state)
+
+
+def test_old_trees_collapse_on_many_uneven_classes_and_the_model_does_not():
+    # 20 classes of 1 to 254 windows. The trees without an L2 penalty diverge (raw scores in
+    # the thousands): by random_state alone they fit their own training windows at 100 % or
+    # at 10 to 51 % (5 of these 8 seeds here; which ones moves with the floating-point
+    # details of the machine, so the check asks for at least one). The feeler model trains
+    # to 100 % on every seed.
+    X, y = many_textures(2)
+    F = MultibandFeatures().fit(X).transform(X)
+    old = [_old_trees(rs).fit(F, y).score(F, y) for rs in range(8)]
+    assert min(old) < 0.6 and max(old) == 1.0
+    for rs in range(8):
+        m = feeler_model(random_state=rs).fit(X, y)
+        assert m.score(X, y) >= 0.99
+        assert m[-1].members_refit_ == [] and m[-1].members_dropped_ == []
+
+
+def _starved_linear():
+    """A logistic regression so penalised (C = 1e-8) that it predicts the class frequencies:
+    a trivial fit, every time (divergence of the trees is chaotic, this is not)."""
+    return make_pipeline(StandardScaler(), LogisticRegression(C=1e-8))
+
+
+def test_a_trivial_member_is_refitted_with_safer_settings_and_said_so():
+    X, y = many_textures(1, n_classes=5, n_windows=100)
+    F = MultibandFeatures().fit(X).transform(X)
+    vote = GuardedVote([("trees", _old_trees(0)), ("linear", _starved_linear())],
+                       safer={"linear": {"logisticregression__C": 1.0}})
+    with pytest.warns(FitWarning, match=f"'linear' fitted its {len(y)} training windows no "):
+        vote.fit(F, y)
+    assert vote.members_refit_ == ["linear"] and vote.members_dropped_ == []
+    linear = vote.named_estimators_["linear"]
+    assert linear[-1].C == 1.0 and linear.score(F, np.searchsorted(vote.classes_, y)) >= 0.9
+    # the feeler model's own refit settings are valid parameters of its members
+    m = feeler_model()
+    for name, est in m[-1].estimators:
+        est.set_params(**SAFER[name])
+
+
+def test_a_member_that_stays_trivial_is_dropped_and_all_trivial_is_an_error():
+    from sklearn.dummy import DummyClassifier
+
+    X = np.random.default_rng(0).normal(size=(60, 3))
+    y = np.repeat(["a", "b", "c"], 20)
+    X[20:40] += 3.0
+    X[40:] -= 3.0
+    vote = GuardedVote([("const", DummyClassifier()), ("lr", LogisticRegression())])
+    with pytest.warns(FitWarning, match="'const' still fits"):
+        vote.fit(X, y)
+    assert vote.members_dropped_ == ["const"] and list(vote.named_estimators_) == ["lr"]
+    np.testing.assert_allclose(vote.predict_proba(X), vote.estimators_[0].predict_proba(X))
+    with pytest.warns(FitWarning), pytest.raises(DataError, match="no member of the vote"):
+        GuardedVote([("const", DummyClassifier())]).fit(X, y)
+    with pytest.raises(DataError, match="at least 2 classes"):
+        GuardedVote([("lr", LogisticRegression())]).fit(X, np.repeat("a", 60))
+    with pytest.raises(ParameterError, match="not in the vote"):
+        GuardedVote([("lr", LogisticRegression())], safer={"trees": {}}).fit(X, y)
+
+
+def test_same_random_state_same_model():
+    X, y = many_textures(1, n_classes=5, n_windows=100)
+    a = feeler_model(random_state=4).fit(X, y).predict_proba(X)
+    b = feeler_model(random_state=4).fit(X, y).predict_proba(X)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_bad_windows_are_refused_with_a_clear_error():
+    X, y = many_textures(1, n_classes=3, n_windows=30)
+    with pytest.raises(ParameterError, match="at least 256 samples"):
+        feeler_model(multiscale=True).fit(X[..., :200], y)
+    bad = X.copy()
+    bad[3, 0, 10] = np.nan
+    with pytest.raises(DataError, match="finite"):
+        feeler_model().fit(bad, y)
+    with pytest.raises(DataError, match="at least 2 classes"):
+        feeler_model().fit(X, np.repeat("t00", len(X)))
+
+
+def test_evaluate_counts_the_vote_members_the_guard_refitted():
+    from sklearn.pipeline import Pipeline
+
+    from feeler.evaluation import evaluate
+    from feeler.signals import WindowSet
+
+    X, y = many_textures(1, n_classes=5, n_windows=100)
+    w = WindowSet(X, y, groups=np.arange(len(y)).astype(str), start_s=np.zeros(len(y)),
+                  rate_hz=4000.0, channels=("ch0",))
+    model = Pipeline([
+        ("features", MultibandFeatures()),
+        ("clf", GuardedVote([("trees", _old_trees(0)), ("linear", _starved_linear())],
+                            safer={"linear": {"logisticregression__C": 1.0}})),
+    ])
+    with pytest.warns(FitWarning):
+        d = evaluate(w, model, protocol="paper", n_splits=3, seed=1).to_dict()
+    assert [s["members_refit"] for s in d["split_accuracies"]] == [1, 1, 1]
+    assert d["members_refit"] == 3 and d["members_dropped"] == 0

@@ -48,7 +48,11 @@ def _model_options(p: argparse.ArgumentParser) -> None:
 
 _EVALUATE_JSON = """\
   --json: accuracy_mean, accuracy_std (fractions 0..1 over the splits), accuracies (one per
-  split), train_accuracy_mean, classes, confusion_percent (rows: true class, sum to 100),
+  split), accuracy_worst, train_accuracy_mean, train_accuracy_min, train_accuracies,
+  split_accuracies ([{split, test, train, members_refit, members_dropped}] per split),
+  members_refit and members_dropped (totals over the splits: members of the feeler model's
+  vote refitted with safer settings or left out because they fitted their training windows
+  no better than a constant), classes, confusion_percent (rows: true class, sum to 100),
   confusion_counts, per_class_percent ({class: percent}), subsets ({name: {accuracy_mean,
   accuracy_std}}), protocol, window_s, n_splits, n_windows, n_runs, fits_not_converged,
   fit_seconds_mean (s per fit), predict_us_per_window (µs per test window); with --smooth,
@@ -222,8 +226,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     print(
         f"{_model_label(args)}, {args.window_s:g} s windows, {label}, {args.splits} splits: "
         f"accuracy {100 * res.accuracy_mean:.2f} ± {100 * res.accuracy_std:.2f} % "
-        f"({res.n_windows} windows, {res.n_runs} runs)"
+        f"({res.n_windows} windows, {res.n_runs} runs); worst split {res.worst_split + 1}: "
+        f"{100 * out['accuracy_worst']:.2f} % (trained to "
+        f"{100 * res.train_accuracies[res.worst_split]:.2f} %)"
     )
+    if out["members_refit"] or out["members_dropped"]:
+        print(
+            f"  guard: {out['members_refit']} vote member(s) refitted with safer settings and "
+            f"{out['members_dropped']} left out, over {args.splits} splits (see the warnings)"
+        )
     print(
         f"  fit {out['fit_seconds_mean']:.3g} s per split, "
         f"predict {out['predict_us_per_window']:.3g} µs per window"

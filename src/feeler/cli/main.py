@@ -113,11 +113,12 @@ def _os_message(exc: OSError) -> str:
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """feeler's own warnings (:class:`~feeler.errors.DataWarning`) as one line
-    ``feeler: warning: …``; any other warning as Python shows it."""
-    from feeler.errors import DataWarning
+    """feeler's own warnings (:class:`~feeler.errors.DataWarning`,
+    :class:`~feeler.errors.FitWarning`) as one line ``feeler: warning: …``; any other warning
+    as Python shows it."""
+    from feeler.errors import DataWarning, FitWarning
 
-    if issubclass(category, DataWarning):
+    if issubclass(category, DataWarning | FitWarning):
         print(f"feeler: warning: {message}", file=sys.stderr if file is None else file)
         return
     _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)

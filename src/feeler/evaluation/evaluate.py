@@ -52,6 +52,12 @@ class EvaluationResult:
     confusion : ndarray, shape (n_classes, n_classes)
         Test counts pooled over splits; rows true, columns predicted, in ``classes`` order.
     train_accuracies : ndarray, shape (n_splits,)
+        Accuracy of each split's model on its own training windows (a model that fits them
+        no better than chance is broken, not unlucky).
+    members_refit, members_dropped : ndarray of int, shape (n_splits,)
+        Per split, the members of a :class:`~feeler.models.vote.GuardedVote` (``--model
+        feeler``) refitted with safer settings, or left out of the vote, because their first
+        fit was no better than a constant; zeros for other models.
     subsets : dict
         ``name -> (n_splits,)`` accuracies on test windows whose true class is in the subset,
         for the model trained on all classes (the paper's outdoor-only row).
@@ -77,6 +83,8 @@ class EvaluationResult:
     fit_seconds: np.ndarray = field(default_factory=lambda: np.zeros(0))
     predict_us_per_window: np.ndarray = field(default_factory=lambda: np.zeros(0))
     smoothing: dict[str, Any] = field(default_factory=dict)
+    members_refit: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    members_dropped: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
     @property
     def accuracy_mean(self) -> float:
@@ -85,6 +93,15 @@ class EvaluationResult:
     @property
     def accuracy_std(self) -> float:
         return float(np.std(self.accuracies))
+
+    @property
+    def worst_split(self) -> int:
+        """Index of the split of lowest test accuracy."""
+        return int(np.argmin(self.accuracies))
+
+    def _per_split(self, counts: np.ndarray) -> np.ndarray:
+        return counts if len(counts) == len(self.accuracies) else np.zeros(
+            len(self.accuracies), dtype=int)
 
     def confusion_percent(self) -> np.ndarray:
         """Confusion matrix with each row in percent of that class's test windows."""
@@ -112,7 +129,19 @@ class EvaluationResult:
             "accuracy_mean": self.accuracy_mean,
             "accuracy_std": self.accuracy_std,
             "accuracies": self.accuracies.tolist(),
+            "accuracy_worst": float(np.min(self.accuracies)),
             "train_accuracy_mean": float(np.mean(self.train_accuracies)),
+            "train_accuracy_min": float(np.min(self.train_accuracies)),
+            "train_accuracies": self.train_accuracies.tolist(),
+            "split_accuracies": [
+                {"split": i, "test": float(te), "train": float(tr),
+                 "members_refit": int(rf), "members_dropped": int(dr)}
+                for i, (te, tr, rf, dr) in enumerate(zip(
+                    self.accuracies, self.train_accuracies, self._per_split(self.members_refit),
+                    self._per_split(self.members_dropped), strict=True))
+            ],
+            "members_refit": int(np.sum(self.members_refit)),
+            "members_dropped": int(np.sum(self.members_dropped)),
             "classes": list(self.classes),
             "confusion_percent": np.round(np.nan_to_num(pct, nan=0.0), 4).tolist(),
             "confusion_counts": self.confusion.astype(int).tolist(),
@@ -236,16 +265,25 @@ def _fit_score(
             est, X, y, smooth["groups"], smooth["start_s"], train, test,
             smooth["switch_rate"], random_state,
         )
+    refit, dropped = _guard_counts(est)
     return {
         "smoothed": smoothed,
         "accuracy": float(correct.mean()),
         "train_accuracy": train_acc,
+        "members_refit": refit,
+        "members_dropped": dropped,
         "confusion": confusion_matrix(y[test], pred, labels=classes),
         "subsets": sub,
         "converged": not not_converged,
         "fit_s": fit_s,
         "predict_us_per_window": 1e6 * predict_s / len(test),
     }
+
+
+def _guard_counts(est: BaseEstimator) -> tuple[int, int]:
+    """Members refitted and dropped by a guarded vote in ``est`` (a pipeline's last step)."""
+    last = est.steps[-1][1] if hasattr(est, "steps") else est
+    return (len(getattr(last, "members_refit_", ())), len(getattr(last, "members_dropped_", ())))
 
 
 def _splits(windows: WindowSet, protocol: str, n_splits: int, test_size: float, seed: int):
@@ -354,6 +392,8 @@ def evaluate(
         fit_seconds=np.array([r["fit_s"] for r in results]),
         predict_us_per_window=np.array([r["predict_us_per_window"] for r in results]),
         smoothing=smoothing,
+        members_refit=np.array([r["members_refit"] for r in results], dtype=int),
+        members_dropped=np.array([r["members_dropped"] for r in results], dtype=int),
     )
 
 

@@ -9,6 +9,7 @@ from feeler.features.multiband import (
     robust_time_stats,
     spectral_shape,
 )
+from feeler.features.multiscale import MULTISCALE_NAMES, multiscale, welch_power
 from feeler.features.paper8 import (
     kurtosis,
     mean,
@@ -39,6 +40,7 @@ from feeler.features.spectral import (
 __all__ = [
     "FEATURE_SETS",
     "MULTIBAND_NAMES",
+    "MULTISCALE_NAMES",
     "PAPER8_NAMES",
     "SPECTRAL_NAMES",
     "FeatureExtractor",
@@ -54,6 +56,7 @@ __all__ = [
     "log_band_powers",
     "mean",
     "moment5",
+    "multiscale",
     "quantiles",
     "rms",
     "robust_time_stats",
@@ -65,4 +68,5 @@ __all__ = [
     "total_variation",
     "upper_spectrum",
     "variance",
+    "welch_power",
 ]

@@ -219,7 +219,7 @@ def multiband_features(
     x : ndarray, shape (..., n_samples)
         At least one sample.
     edges : ndarray of int, shape (n_bands + 1,)
-        Band edges over the periodogram bins (:func:`feeler.features.multiband._log_edges`).
+        Band edges over the periodogram bins (:func:`feeler.features._bands.log_edges`).
     quantiles : ndarray, shape (5,)
         Quantile levels in [0, 1].
 

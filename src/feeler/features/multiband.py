@@ -20,9 +20,12 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_is_fitted
 
 from feeler._validation import check_int
-from feeler.errors import DataError
+from feeler.errors import DataError, ParameterError
 from feeler.features import _multiband_fused
+from feeler.features._bands import log_bands, log_edges
 from feeler.features.extractor import _check_nd
+from feeler.features.multiscale import MIN_SAMPLES, MULTISCALE_NAMES
+from feeler.features.multiscale import multiscale as multiscale_features
 from feeler.features.sets import FitState, feature_set
 
 __all__ = [
@@ -55,14 +58,6 @@ def _periodogram(x: np.ndarray) -> np.ndarray:
     return (F.real**2 + F.imag**2) / max(float(np.sum(w * w)), _EPS)
 
 
-def _log_edges(n_bins: int, n_bands: int) -> np.ndarray:
-    """Bin edges of ``n_bands`` log-spaced bands over bins 1 .. n_bins (DC left out)."""
-    e = np.round(np.geomspace(1, n_bins, n_bands + 1)).astype(int)
-    for i in range(1, len(e)):  # at least one bin per band
-        e[i] = max(e[i], e[i - 1] + 1)
-    return np.minimum(e, n_bins)
-
-
 def log_band_powers(x: np.ndarray, *, n_bands: int = N_LOG_BANDS) -> np.ndarray:
     """Log mean power in ``n_bands`` log-spaced bands from the first bin to Nyquist.
 
@@ -78,19 +73,7 @@ def log_band_powers(x: np.ndarray, *, n_bands: int = N_LOG_BANDS) -> np.ndarray:
         (very short windows) repeats the last band's power.
     """
     check_int("n_bands", n_bands, low=1)
-    return _band_powers(_periodogram(x), n_bands)
-
-
-def _band_powers(P: np.ndarray, n_bands: int) -> np.ndarray:
-    e = _log_edges(P.shape[-1], n_bands)
-    out = np.empty((*P.shape[:-1], n_bands))
-    for b in range(n_bands):
-        lo, hi = e[b], e[b + 1]
-        if lo >= hi:
-            out[..., b] = out[..., b - 1] if b else np.log(_EPS)
-        else:
-            out[..., b] = np.log(P[..., lo:hi].mean(axis=-1) + _EPS)
-    return out
+    return log_bands(_periodogram(x), n_bands)
 
 
 def spectral_shape(x: np.ndarray) -> np.ndarray:
@@ -176,7 +159,7 @@ def multiband(x: np.ndarray, state: FitState | None = None) -> np.ndarray:
     """
     n = np.shape(x)[-1]
     return _multiband_fused.multiband_features(
-        x, edges=_log_edges(n // 2 + 1, N_LOG_BANDS), quantiles=np.asarray(_QUANTILES)
+        x, edges=log_edges(n // 2 + 1, N_LOG_BANDS), quantiles=np.asarray(_QUANTILES)
     )
 
 
@@ -228,10 +211,21 @@ class MultibandFeatures(TransformerMixin, BaseEstimator):
     channels : sequence of str, optional
         Channel names of the windows; they decide which derived channels are added (see
         :func:`derive_channels`). Default ``ch0, ch1, ...`` (none derived).
+    multiscale : {False, True, "auto"}
+        Also compute the 44 :func:`~feeler.features.multiscale.multiscale` features (a
+        frame-averaged spectrum, its cepstrum and its fluctuation over frames) of every
+        channel, after its 28 ``multiband`` ones. ``"auto"`` adds them when the fitted windows
+        have at least :data:`~feeler.features.multiscale.MIN_SAMPLES` (256) samples: kHz
+        contact vibration, not a 100 Hz IMU's short windows; ``True`` requires it.
 
     Attributes
     ----------
     n_channels_ : int
+    multiscale_ : bool
+        Whether the multiscale block is computed.
+    n_samples_ : int
+        Window length the transformer was fitted on (with the multiscale block, transform
+        requires the same length, as the block's frames depend on it).
     feature_names_out_ : ndarray of str
         ``<channel>__<feature>``.
 
@@ -243,8 +237,11 @@ class MultibandFeatures(TransformerMixin, BaseEstimator):
     (4, 112)
     """
 
-    def __init__(self, channels: Sequence[str] | None = None) -> None:
+    def __init__(
+        self, channels: Sequence[str] | None = None, multiscale: bool | str = False
+    ) -> None:
         self.channels = channels
+        self.multiscale = multiscale
 
     def _names(self, n_ch: int) -> tuple[str, ...]:
         names = tuple(self.channels) if self.channels is not None else tuple(
@@ -261,14 +258,25 @@ class MultibandFeatures(TransformerMixin, BaseEstimator):
         W = _check_nd(X)
         names = self._names(W.shape[1])
         _, all_names = derive_channels(W[:1], names)
-        self.n_channels_ = W.shape[1]
+        n = W.shape[2]
+        if self.multiscale not in (False, True, "auto"):
+            raise ParameterError(
+                f"multiscale must be False, True or 'auto', got {self.multiscale!r}")
+        if self.multiscale is True and n < MIN_SAMPLES:
+            raise ParameterError(
+                f"multiscale=True needs windows of at least {MIN_SAMPLES} samples, got {n}; "
+                "use multiscale='auto' (left out for short windows) or longer windows")
+        self.multiscale_ = bool(self.multiscale) and n >= MIN_SAMPLES
+        self.n_channels_, self.n_samples_ = W.shape[1], n
+        per_channel = (*MULTIBAND_NAMES, *(f"ms_{f}" for f in MULTISCALE_NAMES)) \
+            if self.multiscale_ else MULTIBAND_NAMES
         self.feature_names_out_ = np.array(
-            [f"{c}__{f}" for c in all_names for f in MULTIBAND_NAMES], dtype=object
+            [f"{c}__{f}" for c in all_names for f in per_channel], dtype=object
         )
         return self
 
     def transform(self, X) -> np.ndarray:
-        """Features, shape ``(n_windows, n_derived_channels * 28)``, channel-major."""
+        """Features, shape ``(n_windows, n_derived_channels * (28 or 72))``, channel-major."""
         check_is_fitted(self, "n_channels_")
         W = _check_nd(X)
         if W.shape[1] != self.n_channels_:
@@ -276,11 +284,23 @@ class MultibandFeatures(TransformerMixin, BaseEstimator):
                 f"MultibandFeatures was fitted on {self.n_channels_} channel(s), "
                 f"got windows with {W.shape[1]}"
             )
+        ms = getattr(self, "multiscale_", False)  # models saved before the block: none
+        if ms and W.shape[2] != self.n_samples_:
+            raise DataError(
+                f"MultibandFeatures was fitted on windows of {self.n_samples_} samples, got "
+                f"{W.shape[2]}: the multiscale block's frames depend on the window length"
+            )
         # the features of the derived channels apart: the same numbers as multiband() of
         # derive_channels(W), without copying the windows into one array
         extra, _ = _derived(W, self._names(W.shape[1]))
-        F = multiband(W).reshape(len(W), -1)
-        return F if extra is None else np.hstack([F, multiband(extra).reshape(len(W), -1)])
+        blocks = [W] if extra is None else [W, extra]
+        out = []
+        for B in blocks:
+            F = multiband(B)  # (n_windows, n_channels, 28)
+            if ms:
+                F = np.concatenate([F, multiscale_features(B)], axis=-1)
+            out.append(F.reshape(len(W), -1))
+        return out[0] if len(out) == 1 else np.hstack(out)
 
     def get_feature_names_out(self, input_features=None) -> np.ndarray:
         check_is_fitted(self, "feature_names_out_")
@@ -290,3 +310,4 @@ class MultibandFeatures(TransformerMixin, BaseEstimator):
         tags = super().__sklearn_tags__()
         tags.input_tags.three_d_array = True
         return tags
+

@@ -52,7 +52,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from sklearn.ensemble import HistGradientBoostingClassifier, VotingClassifier
+from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
@@ -62,8 +62,21 @@ from feeler.errors import ParameterError
 from feeler.features import MultibandFeatures
 from feeler.models.classifiers import register_model
 from feeler.models.selection import TopFeatures
+from feeler.models.vote import GuardedVote
 
-__all__ = ["feeler_model"]
+__all__ = ["L2_REGULARIZATION", "SAFER", "feeler_model"]
+
+#: The trees' L2 penalty on leaf values (see ``l2_regularization``).
+L2_REGULARIZATION = 0.1
+
+#: The refit of a member that fitted its training windows no better than a constant: trees
+#: with a slower, strongly penalised, all-features boosting; a more regularised, longer
+#: logistic regression.
+SAFER = {
+    "trees": {"boost__learning_rate": 0.1, "boost__l2_regularization": 10.0,
+              "boost__max_features": 1.0},
+    "linear": {"logistic__C": 0.03, "logistic__max_iter": 1000},
+}
 
 
 def as_float32(X):
@@ -81,9 +94,11 @@ def feeler_model(
     max_iter: int = 30,
     learning_rate: float = 0.3,
     max_features: float = 0.3,
+    l2_regularization: float = L2_REGULARIZATION,
     C: float = 0.3,
     tree_features: int = 80,
     linear_features: int = 224,
+    multiscale: bool | str = "auto",
 ) -> Pipeline:
     """feeler's model: multiband features with derived channels → boosted trees.
 
@@ -98,25 +113,38 @@ def feeler_model(
     pca : None
         Refused: trees need no decorrelated inputs.
     random_state : int, optional
+        Seeds the trees' choice of features per split. With an int, two fits on the same
+        windows give the same model (``feeler evaluate --seed`` derives one per split). With
+        ``None`` (scikit-learn's convention) each fit draws from numpy's global random state,
+        so fits differ slightly from one call to the next.
     max_iter, learning_rate
         Boosting rounds and shrinkage.
     max_features : float in (0, 1]
         Fraction of the features each tree split chooses among.
+    l2_regularization : float >= 0
+        L2 penalty on the trees' leaf values. Without it a class of a few windows can make a
+        leaf's Newton step explode and the trees diverge (training accuracy at chance, by
+        ``random_state`` alone, seen on 20 classes); a small penalty bounds every step.
     C : float
         Inverse L2 penalty of the logistic regression.
     tree_features, linear_features : int
         The trees see the ``tree_features`` features with the largest ANOVA F on the
         training windows, the logistic regression the ``linear_features`` largest (all of
-        them when there are fewer: 28 per channel, so up to 2 and 8 channels); see
-        :class:`~feeler.models.selection.TopFeatures`.
+        them when there are fewer); see :class:`~feeler.models.selection.TopFeatures`.
+    multiscale : {"auto", True, False}
+        The multiscale block of :class:`~feeler.features.MultibandFeatures` (a
+        frame-averaged spectrum, its cepstrum, its fluctuation over frames: 44 more features
+        per channel); ``"auto"`` adds it for windows of 256 samples or more.
 
     Returns
     -------
     Pipeline
-        ``features`` (:class:`~feeler.features.MultibandFeatures`) → ``clf``, a soft
-        :class:`~sklearn.ensemble.VotingClassifier` of ``trees`` (``select`` → ``boost``)
+        ``features`` (:class:`~feeler.features.MultibandFeatures`) → ``clf``, a
+        :class:`~feeler.models.vote.GuardedVote` of ``trees`` (``select`` → ``boost``)
         and ``linear`` (``select`` → ``scale`` → ``float32`` → ``logistic``); takes windows
-        ``(n_windows, n_channels, n_samples)``.
+        ``(n_windows, n_channels, n_samples)``. A member that fits its training windows no
+        better than a constant is refitted with :data:`SAFER` settings or dropped, with a
+        :class:`~feeler.errors.FitWarning` (``members_refit_``, ``members_dropped_``).
     """
     if pca is not None:
         raise ParameterError(f"pca must be None for the feeler model (boosted trees), got {pca!r}")
@@ -131,6 +159,7 @@ def feeler_model(
         max_leaf_nodes=15,
         max_bins=63,
         max_features=check_real("max_features", max_features, low=0, high=1, low_open=True),
+        l2_regularization=check_real("l2_regularization", l2_regularization, low=0),
         early_stopping=False,
         random_state=random_state,
     )
@@ -143,6 +172,9 @@ def feeler_model(
         ("logistic", LogisticRegression(C=check_real("C", C, low=0, low_open=True),
                                         max_iter=300)),
     ])
-    clf = VotingClassifier([("trees", trees), ("linear", linear)], voting="soft")
-    feats = MultibandFeatures(channels=None if channels is None else list(channels))
+    clf = GuardedVote([("trees", trees), ("linear", linear)], safer=SAFER)
+    if multiscale not in ("auto", True, False):
+        raise ParameterError(f"multiscale must be 'auto', True or False, got {multiscale!r}")
+    feats = MultibandFeatures(channels=None if channels is None else list(channels),
+                              multiscale=multiscale)
     return Pipeline([("features", feats), ("clf", clf)])
