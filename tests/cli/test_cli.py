@@ -233,6 +233,28 @@ def test_dataset_synth_writes_a_readable_folder(tmp_path):
     assert ds.summary()["classes"]["grass"] == {"runs": 2, "seconds": pytest.approx(4.0)}
 
 
+def test_dataset_synth_speeds_make_one_class_per_surface_and_speed(tmp_path, capsys):
+    from feeler.signals import load_dataset
+
+    out = tmp_path / "rod20"
+    argv = ["dataset", "synth", "--preset", "giguere2009", "--seconds-per-class", "2",
+            "--runs-per-class", "1", "--seed", "1"]
+    assert main([*argv, "--out", str(out), "--speeds", "0.3,0.7"]) == 0
+    ds = load_dataset(out)
+    assert len(ds.classes) == 20 and {"carpet@0.30mps", "carpet@0.70mps"} <= set(ds.classes)
+    assert json.loads((out / "manifest.json").read_text())["speeds_mps"] == [0.3, 0.7]
+    by = {r.label: r.samples for r in ds.recordings}
+    # the same floor at 0.7 m/s moves its spectrum up: more of the power above 500 Hz
+    def high_share(x):
+        P = np.abs(np.fft.rfft(x - x.mean())) ** 2
+        return P[len(P) // 4:].sum() / P.sum()
+
+    assert high_share(by["carpet@0.70mps"][0]) > high_share(by["carpet@0.30mps"][0])
+    for bad in ("0.3,fast", "0.3,0.3", "0,0.5"):
+        assert main([*argv, "--out", str(tmp_path / "bad"), "--speeds", bad]) == 2
+        assert "speeds" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+
+
 def test_dataset_synth_rod_model_selects_the_generator(tmp_path, capsys):
     from feeler.signals import load_dataset
 

@@ -66,6 +66,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="crunchbot2011 only: how contacts bend the whisker, cantilever "
                    "(small deflection, the default) or elastica (large deflection, sliding "
                    "contact)")
+    p.add_argument("--speeds", default=None, metavar="V1,V2,...",
+                   help="giguere2009 only: drag every surface at each of these speeds (m/s), "
+                   "each surface and speed a class of its own, <surface>@<speed>mps (two "
+                   "speeds: a 20-class set); default one speed, 0.7 m/s")
     p.add_argument("--rod-model", default="physical", metavar="MODEL",
                    help="giguere2009 only: physical (surfaces from physical parameters, the "
                    "default) or calibrated (pulled towards the paper's 1 s confusions)")
@@ -157,9 +161,22 @@ def cmd_synth(args: argparse.Namespace) -> int:
             seed=args.seed,
             difficulty=args.difficulty,
             rod_model=args.rod_model,
+            speeds_mps=_speeds(args.speeds),
         )
     print(f"wrote {args.preset} dataset to {args.out}")
     return 0
+
+
+def _speeds(text: str | None) -> list[float] | None:
+    """``--speeds 0.3,0.7`` as floats; a clear error for anything else."""
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ParameterError(
+            f"--speeds must be comma-separated speeds in m/s such as 0.3,0.7, got {text!r}"
+        ) from None
 
 
 def _info_args(args: argparse.Namespace) -> argparse.Namespace:

@@ -195,11 +195,18 @@ def write_rod_dataset(
     difficulty: float = 1.0,
     surfaces: Sequence[str] = GIGUERE2009_SURFACES,
     rod_model: str = "physical",
+    speeds_mps: Sequence[float] | None = None,
 ) -> Path:
     """Write a synthetic dataset as ``<out_dir>/<surface>/runNN.wav`` (unsigned 8-bit WAV).
 
     The samples are 8-bit levels already, so the files hold them exactly. A ``manifest.json``
     beside the class folders records the arguments and each run's parameters.
+
+    With ``speeds_mps``, every surface is dragged at every speed and each pair is a class of
+    its own, ``<surface>@<speed>mps`` (``carpet@0.30mps``): the ten surfaces at two speeds
+    make a 20-class set in which a class's neighbours are the same floor at another speed
+    (its spectrum moved, not changed) — a stress test for a classifier's many-class fit.
+    Without it every run is dragged at 0.7 m/s.
 
     Returns
     -------
@@ -207,11 +214,23 @@ def write_rod_dataset(
         ``out_dir``.
     """
     _check_dataset_args(seconds_per_class, runs_per_class, surfaces, seed, rod_model)
+    if speeds_mps is not None:
+        speeds = [check_real("speeds_mps", v, low=0, low_open=True) for v in speeds_mps]
+        if not speeds or len(set(speeds)) != len(speeds):
+            raise ParameterError(f"speeds_mps must be distinct speeds, got {list(speeds_mps)}")
     out = Path(out_dir)
-    recs = synth_rod_dataset(
-        seconds_per_class=seconds_per_class, runs_per_class=runs_per_class, surfaces=surfaces,
-        seed=seed, difficulty=difficulty, rod_model=rod_model,
-    )
+    recs = []
+    for speed in [0.7] if speeds_mps is None else speeds:
+        for rec in synth_rod_dataset(
+            seconds_per_class=seconds_per_class, runs_per_class=runs_per_class,
+            surfaces=surfaces, seed=seed, difficulty=difficulty, rod_model=rod_model,
+            speed_mps=speed,
+        ):
+            if speeds_mps is not None:
+                surface, run = rec.run_id.split("/")
+                name = f"{surface}@{speed:.2f}mps"
+                rec = rec.replace(label=name, segments=(), run_id=f"{name}/{run}")
+            recs.append(rec)
     manifest: dict[str, Any] = {
         "generator": "feeler.synth.write_rod_dataset",
         "seconds_per_class": float(seconds_per_class),
@@ -219,6 +238,7 @@ def write_rod_dataset(
         "seed": int(seed),
         "difficulty": float(difficulty),
         "rod_model": rod_model,
+        "speeds_mps": None if speeds_mps is None else [float(v) for v in speeds],
         "rate_hz": recs[0].rate_hz,
         "runs": {},
     }
