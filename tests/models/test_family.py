@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from scipy.signal import lfilter
 from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
@@ -14,6 +13,7 @@ from feeler.models import TrainedModel, load_model, make_model, save_model
 from feeler.models.family import SAFER, feeler_model
 from feeler.models.selection import TopFeatures
 from feeler.models.vote import GuardedVote
+from feeler.synth.stress import resonance_classes
 
 
 def textures(rng, n_per_class=60, n_samples=400):
@@ -88,19 +88,10 @@ def test_trees_and_linear_model_see_the_most_separating_features():
 
 
 def many_textures(seed, n_classes=20, n_windows=600, n_samples=400):
-    """``n_classes`` resonances (AR(2) noise, peak frequency and gain rising with the class)
-    with class sizes drawn from a Dirichlet(0.3): a few large classes and several of one or
-    two windows, as a set of many short recordings of uneven length gives."""
-    rng = np.random.default_rng(seed)
-    counts = np.maximum(rng.multinomial(n_windows, rng.dirichlet(np.full(n_classes, 0.3))), 1)
-    X, y = [], []
-    for c, n in enumerate(counts):
-        f, r = 0.02 + 0.45 * c / n_classes, 0.97
-        a = [1.0, -2 * r * np.cos(2 * np.pi * f), r * r]
-        X.append(lfilter([1.0], a, rng.normal(size=(n, n_samples + 100)), axis=-1)[:, 100:]
-                 * (1 + 0.1 * c))
-        y += [f"t{c:02d}"] * n
-    return np.concatenate(X)[:, None, :], np.array(y)
+    """20 resonances, class sizes from a Dirichlet(0.3): a few large classes and several of
+    one or two windows, as a set of many short recordings of uneven length gives."""
+    return resonance_classes(n_classes=n_classes, n_windows=n_windows, n_samples=n_samples,
+                             rng=seed)
 
 
 def _old_trees(random_state):

@@ -21,6 +21,8 @@ surfaces, a single-axis accelerometer at its tip sampled at 4 kHz with 8 bits. M
     Time-ordered feature sequences that switch between terrain states (clustering).
 ``surrogates``
     :func:`phase_randomize` for the paper's Fig. 3 argument.
+``stress``
+    :func:`resonance_classes`, many classes of very uneven size: a classifier stress set.
 ``whisker``, ``whisker_presets``, ``whisker_elastica``
     CrunchBot's whiskers (TAROS 2011): floor brushing over :data:`WHISKER_TEXTURES` and
     body-whisk object contacts from a tapered cantilever or a large-deflection elastica
@@ -64,6 +66,7 @@ from feeler.synth.sequences import (
     switching_data,
     switching_sequence,
 )
+from feeler.synth.stress import resonance_classes
 from feeler.synth.surrogates import phase_randomize
 from feeler.synth.whisker import (
     WHISKER_LAWS,
@@ -119,6 +122,7 @@ __all__ = [
     "elastica_contact",
     "phase_randomize",
     "quantize",
+    "resonance_classes",
     "rig_rod",
     "rod_signal",
     "run_seed",
