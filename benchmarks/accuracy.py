@@ -1,9 +1,15 @@
 """Accuracy and cost of feeler's models beside MiniRocket, whole runs held out.
 
-Models × feature sets × data sets under ``--protocol runs`` with the same split seeds for every
+Models × feeler sets × data sets under ``--protocol runs`` with the same split seeds for every
 model (:mod:`feeler.experiments.realdata`): BorealTC (IMU; IMU + wheel service; 1.7 s windows),
-the synthetic rod (4 kHz, 1 s and 4 s) and the synthetic whisker set (2 kHz, 0.5 s). Then feeler's model
-with causal smoothing on the BorealTC sets (smoothed accuracy and switch latency apart).
+the synthetic rod (4 kHz, 1 s and 4 s), the synthetic whisker set (2 kHz, 0.5 s) and the
+many-class stress set (the rod's ten surfaces at 0.3 and 0.7 m/s, 20 classes, 1 s). Then
+feeler's model with causal smoothing on the BorealTC sets (smoothed accuracy and switch
+latency apart).
+
+The split seed (``--split-seed``, default 101) must be one that no selection saw: the script
+refuses a seed listed in ``split_seeds`` of ``benchmarks/results/family_candidates.json``,
+where the feeler model's settings were chosen.
 
     python benchmarks/accuracy.py                      # writes benchmarks/results/accuracy.{md,json}
     python benchmarks/accuracy.py --splits 25          # 25 splits (about 5x longer)
@@ -18,6 +24,7 @@ compiles again on its first split).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tempfile
 import time
@@ -49,10 +56,25 @@ def _specs(borealtc: Path, synth_dir: Path, quick: bool) -> tuple[DataSpec, ...]
         for preset, name, seconds in (("giguere2009", "rod", "60"), ("crunchbot2011", "whisker", "30")):
             feeler_main(["dataset", "synth", "--preset", preset, "--out", str(synth_dir / name),
                          "--seconds-per-class", seconds, "--runs-per-class", "6", "--seed", "0"])
+        feeler_main(["dataset", "synth", "--preset", "giguere2009", "--out",
+                     str(synth_dir / "rod20"), "--seconds-per-class", "60",
+                     "--runs-per-class", "6", "--speeds", "0.3,0.7", "--seed", "0"])
         specs += [DataSpec("rod-synth-4kHz", str(synth_dir / "rod"), 1.0),
                   DataSpec("rod-synth-4kHz-4s", str(synth_dir / "rod"), 4.0),
-                  DataSpec("whisker-synth-2kHz", str(synth_dir / "whisker"), 0.5)]
+                  DataSpec("whisker-synth-2kHz", str(synth_dir / "whisker"), 0.5),
+                  DataSpec("rod-synth-20-classes", str(synth_dir / "rod20"), 1.0)]
     return tuple(specs)
+
+
+CANDIDATES_RECORD = Path(__file__).resolve().parent / "results" / "family_candidates.json"
+
+
+def selection_seeds() -> list[int]:
+    """The split seeds the feeler model's settings were chosen on (none without the record)."""
+    if not CANDIDATES_RECORD.is_file():
+        return []
+    settings = json.loads(CANDIDATES_RECORD.read_text())["settings"]
+    return [int(v) for v in settings.get("split_seeds", settings.get("seeds", []))]
 
 
 def warm_up(spec: DataSpec, models) -> None:
@@ -74,16 +96,20 @@ def render_markdown(report: dict) -> str:
         "# Accuracy by run: feeler's models beside MiniRocket", "",
         f"Command: `{s['command']}`", "",
         f"Protocol runs (whole runs held out, {100 * s['test_size']:.0f} % of each class's runs), "
-        f"{s['n_splits']} splits, seed {s['seed']}, the same splits for every model; "
+        f"{s['n_splits']} splits, split seed {s['split_seed']} (the feeler model's settings "
+        f"were chosen on split seeds {s['selection_split_seeds']}), the same splits for every "
+        "model; "
         "per-window accuracy before smoothing; fit: one fit on one core; predict per test "
         f"window. Wall time {s['wall_time_s']} s.", "",
-        "| data | model | features | accuracy % | fit s | predict µs/window |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| data | model | features | accuracy % | worst split % | lowest training % | "
+        "fit s | predict µs/window |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in report["rows"]:
         lines.append(
             f"| {r['data']} | {r['model']} | {r['features']} | "
             f"{100 * r['accuracy_mean']:.1f} ± {100 * r['accuracy_std']:.1f} | "
+            f"{100 * min(r['accuracies']):.1f} | {100 * r['train_accuracy_min']:.1f} | "
             f"{r['fit_seconds_mean']:.2f} | {r['predict_us_per_window']:.0f} |"
         )
     lines += ["", "## Causal smoothing (feeler model)", "",
@@ -108,12 +134,17 @@ def render_markdown(report: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--splits", type=int, default=5)
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--split-seed", type=int, default=101,
+                   help="seed of the splits; refused if the candidates' record used it")
     p.add_argument("--borealtc", type=Path, default=BOREALTC)
     p.add_argument("--quick", action="store_true", help="BorealTC test extract, 2 splits")
     p.add_argument("--out", type=Path, default=None)
     p.add_argument("--jobs", type=int, default=1, help="splits fitted at a time (default 1)")
     args = p.parse_args(argv)
+    used = selection_seeds()
+    if args.split_seed in used:
+        p.error(f"--split-seed {args.split_seed} chose the feeler model's settings "
+                f"(split_seeds {used} in {CANDIDATES_RECORD}); report on another seed")
     t0, load_start = time.perf_counter(), _common.load_average()
     cmd = _common.command(__file__, sys.argv[1:] if argv is None else argv)
     models = MODELS if peer_available("minirocket") else tuple(
@@ -124,13 +155,14 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp, joblib.parallel_config(n_jobs=args.jobs):
         specs = _specs(borealtc, Path(tmp), args.quick)
         warm_up(specs[0], models)
-        table = run(RealDataConfig(specs, models=models, n_splits=splits, seed=args.seed),
-                    command=cmd)
+        table = run(RealDataConfig(specs, models=models, n_splits=splits, seed=args.split_seed),
+                    command=cmd, progress=lambda label: print(label, file=sys.stderr, flush=True))
         smooth = run(RealDataConfig(specs[:2], models=(("feeler", "multiband"),),
-                                    n_splits=splits, seed=args.seed, smooth="causal"),
+                                    n_splits=splits, seed=args.split_seed, smooth="causal"),
                      command=cmd)
     report = {
-        "settings": {"command": cmd, "n_splits": splits, "seed": args.seed, "test_size": 0.3,
+        "settings": {"command": cmd, "n_splits": splits, "split_seed": args.split_seed,
+                     "selection_split_seeds": used, "test_size": 0.3,
                      "n_jobs": args.jobs, "warm_up": True, "date_utc": _common.utc_now()},
         "rows": list(table.numbers["rows"]),
         "smoothing_rows": list(smooth.numbers["rows"]),

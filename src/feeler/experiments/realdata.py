@@ -102,6 +102,11 @@ def run(
                 "accuracy_mean": d["accuracy_mean"],
                 "accuracy_std": d["accuracy_std"],
                 "accuracies": d["accuracies"],
+                "accuracy_worst": d["accuracy_worst"],
+                "train_accuracies": d["train_accuracies"],
+                "train_accuracy_min": d["train_accuracy_min"],
+                "members_refit": d["members_refit"],
+                "members_dropped": d["members_dropped"],
                 "fit_seconds_mean": d["fit_seconds_mean"],
                 "predict_us_per_window": d["predict_us_per_window"],
                 "n_windows": d["n_windows"],
@@ -118,7 +123,10 @@ def run(
         description=(
             "Models x feature sets x data sets, whole runs held out (protocol runs), the same "
             "split seeds for every model. accuracy: per-window test accuracy (fraction), mean "
-            "and std over the splits; fit_seconds_mean: one fit on one core; "
+            "and std over the splits, accuracy_worst the lowest split, train_accuracy_min the "
+            "lowest accuracy of a split's model on its own training windows, members_refit / "
+            "members_dropped the guarded vote's refits over the splits; fit_seconds_mean: one "
+            "fit on one core; "
             "predict_us_per_window: prediction time per test window; smoothing (when asked): "
             "causally smoothed accuracy and switch latency, apart from the per-window figures."
         ),

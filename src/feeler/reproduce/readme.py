@@ -286,6 +286,7 @@ _DATA_LABELS = {
     "rod-synth-4kHz": "synthetic rod, 4 kHz, 1 s",
     "rod-synth-4kHz-4s": "synthetic rod, 4 kHz, 4 s",
     "whisker-synth-2kHz": "synthetic whisker, 2 kHz, 0.5 s",
+    "rod-synth-20-classes": "synthetic rod, 10 surfaces × 2 speeds (20 classes), 1 s",
 }
 
 
@@ -294,16 +295,22 @@ def accuracy(root: Path) -> str:
     if d is None:
         return "(no record: run `python benchmarks/accuracy.py`)"
     st = d.get("settings", {})
+    seed = st.get("split_seed", st.get("seed"))
+    chosen = st.get("selection_split_seeds")
     lines = [f"`{st.get('command', 'python benchmarks/accuracy.py')}`: {st.get('n_splits')} "
-             f"splits, split seed {st.get('seed')}.", "",
-             "| data | model | features | accuracy % | fit s | predict µs/window |",
-             "|---|---|---|---:|---:|---:|"]
+             f"splits, split seed {seed}"
+             + (f" (the feeler model's settings were chosen on split seeds {chosen})."
+                if chosen else "."), "",
+             "| data | model | features | accuracy % | worst split % | fit s | "
+             "predict µs/window |",
+             "|---|---|---|---:|---:|---:|---:|"]
     last = None
     for r in d["rows"]:
         label = _DATA_LABELS.get(r["data"], r["data"]) if r["data"] != last else ""
         last = r["data"]
         lines.append(f"| {label} | {r['model']} | {r.get('features') or '–'} | "
                      f"{_pct(r['accuracy_mean'], r['accuracy_std'])} | "
+                     f"{100 * min(r['accuracies']):.1f} | "
                      f"{r['fit_seconds_mean']:.1f} | {r['predict_us_per_window']:.0f} |")
     test_size = float(st.get("test_size", 0.3))
     lines += ["", "| data | feeler − MiniRocket, points | splits feeler wins | fit time, "
