@@ -24,8 +24,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin, clone
+from sklearn.base import ClassifierMixin, clone
 from sklearn.preprocessing import LabelEncoder
+from sklearn.utils.metaestimators import _BaseComposition
 from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -70,13 +71,14 @@ def is_trivial_fit(proba: np.ndarray, y: np.ndarray) -> bool:
     return accuracy <= float(freq.max()) + 1e-12 or log_loss >= entropy - 1e-12
 
 
-class GuardedVote(ClassifierMixin, BaseEstimator):
+class GuardedVote(ClassifierMixin, _BaseComposition):
     """Soft vote (mean class probability) of members that each beat a trivial fit.
 
     Parameters
     ----------
-    estimators : sequence of (str, estimator)
-        Named members, each with ``predict_proba``.
+    estimators : list of (str, estimator)
+        Named members, each with ``predict_proba``; their parameters are this estimator's
+        as ``<name>__<param>``.
     safer : mapping of str to dict, optional
         For a member name, the parameters (``set_params`` keys) of its one refit when its
         first fit is trivial (see :func:`is_trivial_fit`). A member without an entry is
@@ -104,6 +106,16 @@ class GuardedVote(ClassifierMixin, BaseEstimator):
     ) -> None:
         self.estimators = estimators
         self.safer = safer
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """Parameters, with every member's as ``<name>__<param>`` (as scikit-learn's
+        :class:`~sklearn.ensemble.VotingClassifier`), so ``random_state`` reaches the trees."""
+        return self._get_params("estimators", deep=deep)
+
+    def set_params(self, **params: Any) -> GuardedVote:
+        """Set parameters, a member's as ``<name>__<param>``."""
+        self._set_params("estimators", **params)
+        return self
 
     def _check_members(self) -> list[tuple[str, Any]]:
         members = list(self.estimators)
