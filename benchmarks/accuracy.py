@@ -8,8 +8,8 @@ feeler's model with causal smoothing on the BorealTC sets (smoothed accuracy and
 latency apart).
 
 The split seed (``--split-seed``, default 101) must be one that no selection saw: the script
-refuses a seed listed in ``split_seeds`` of ``benchmarks/results/family_candidates.json``,
-where the feeler model's settings were chosen.
+refuses a seed listed in ``split_seeds`` of ``benchmarks/results/family_candidates.json``
+or among that script's default split seeds, where the feeler model's settings were chosen.
 
     python benchmarks/accuracy.py                      # writes benchmarks/results/accuracy.{md,json}
     python benchmarks/accuracy.py --splits 25          # 25 splits (about 5x longer)
@@ -70,11 +70,16 @@ CANDIDATES_RECORD = Path(__file__).resolve().parent / "results" / "family_candid
 
 
 def selection_seeds() -> list[int]:
-    """The split seeds the feeler model's settings were chosen on (none without the record)."""
-    if not CANDIDATES_RECORD.is_file():
-        return []
-    settings = json.loads(CANDIDATES_RECORD.read_text())["settings"]
-    return [int(v) for v in settings.get("split_seeds", settings.get("seeds", []))]
+    """The split seeds any selection of the feeler model's settings used: those of the
+    candidates' record (the settings of the model it chose) and the candidates script's
+    defaults (the ones the current settings are chosen on)."""
+    from family_candidates import SPLIT_SEEDS
+
+    seeds = set(SPLIT_SEEDS)
+    if CANDIDATES_RECORD.is_file():
+        settings = json.loads(CANDIDATES_RECORD.read_text())["settings"]
+        seeds |= {int(v) for v in settings.get("split_seeds", settings.get("seeds", []))}
+    return sorted(seeds)
 
 
 def warm_up(spec: DataSpec, models) -> None:

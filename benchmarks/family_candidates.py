@@ -64,6 +64,9 @@ CANDIDATES = {  # name -> (features, classifier)
         "multiscale", _vote(tree_features=160, linear_features=448)),
 }
 
+#: Split seeds the candidates are compared on; ``benchmarks/accuracy.py`` refuses them.
+SPLIT_SEEDS = (11, 12)
+
 #: (classes, channels, samples per window, windows) of the stability check.
 STRESS = ((2, 1, 4000, 200), (5, 16, 170, 400), (20, 1, 400, 600), (20, 4, 1000, 600),
           (50, 1, 400, 1000), (50, 8, 2000, 1000))
@@ -170,7 +173,7 @@ def render_markdown(report: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--splits", type=int, default=5)
-    p.add_argument("--split-seeds", type=int, nargs="+", default=[11, 12])
+    p.add_argument("--split-seeds", type=int, nargs="+", default=list(SPLIT_SEEDS))
     p.add_argument("--model-seeds", type=int, default=4,
                    help="model seeds per configuration of the stability check")
     p.add_argument("--borealtc", type=Path, default=BOREALTC)
