@@ -237,7 +237,7 @@ def test_labels_round_trip(tmp_path):
     ("text", "message"),
     [
         ("start,end,label\n0,1,a\n", "expected the header start_s,end_s,label"),
-        ("", "expected the header start_s,end_s,label, found an empty file"),
+        ("", "expected the header start_s,end_s,label .*found an empty file"),
         ("start_s,end_s,label\n0,1,a\n3,2,b\n", r"line 3: label segment must end after it starts"),
         ("start_s,end_s,label\n0,x,a\n", "line 2: start_s and end_s must be numbers"),
         ("start_s,end_s,label\n0,1\n", "line 2: expected 3 fields, found 2"),

@@ -5,18 +5,21 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import re
 import sys
 import textwrap
 from collections.abc import Iterator, Sequence
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from feeler._files import json_default, write_json
 from feeler._validation import check_int, check_real
 from feeler.errors import DataError
 from feeler.evaluation import compute_backend
-from feeler.signals import Dataset, load_dataset
+from feeler.signals import Dataset, Recording, load_dataset
+from feeler.signals.rosbag import suggest_remap
 
 FORMATS = ("auto", "folder", "borealtc")
 
@@ -57,13 +60,24 @@ def add_format_options(p: argparse.ArgumentParser) -> None:
     add_bag_options(p)
 
 
-def add_bag_options(p: argparse.ArgumentParser) -> None:
-    """``--topic`` (repeatable) and ``--resample-hz`` of ROS bag and MCAP input."""
+def add_bag_options(p: argparse.ArgumentParser, *, labels: bool = True) -> None:
+    """``--topic`` (repeatable), ``--labels-topic`` (unless ``labels`` is false) and
+    ``--resample-hz`` of ROS bag and MCAP input."""
     p.add_argument(
         "--topic", dest="topics", action="append", default=None, metavar="TOPIC",
         help="ROS bag / MCAP topic to read, one channel group each (repeat for several; "
-        "default: the bag's one topic of a supported type)",
+        "default: the bag's one topic of a supported type); SOURCE:=NAME reads SOURCE under "
+        "the name NAME, as ROS remaps (--topic /imu/data:=/imu)",
     )
+    if not labels:
+        p.set_defaults(labels_topic=None)
+    else:
+        p.add_argument(
+            "--labels-topic", default=None, metavar="TOPIC",
+            help="a std_msgs/msg/String topic of each ROS bag that labels it: each message "
+            "names the terrain from its stamp until the next (wins over folder names and "
+            "sidecars)",
+        )
     p.add_argument(
         "--resample-hz", type=float, default=None, metavar="HZ",
         help="resample ROS bag topics onto an even clock at HZ (needed for uneven stamps)",
@@ -142,11 +156,38 @@ def _csv_list(text: str) -> list[str]:
 
 
 def load(args: argparse.Namespace) -> Dataset:
-    """The dataset of ``--data`` with ``--format``, ``--channels``, ``--rate-hz``, ``--topic``
-    and ``--resample-hz``."""
+    """The dataset of ``--data`` with ``--format``, ``--channels``, ``--rate-hz``, ``--topic``,
+    ``--labels-topic`` and ``--resample-hz``."""
     return load_dataset(
         args.data, format=args.format, channels=args.channels, rate_hz=args.rate_hz,
-        topics=args.topics, resample_hz=args.resample_hz,
+        topics=args.topics, resample_hz=args.resample_hz, labels_topic=args.labels_topic,
+    )
+
+
+def match_model(rec: Recording, tm: Any, where: Any, model_name: Any, *,
+                channels: Sequence[str] | None = None) -> Recording:
+    """``rec`` with the model's channels (``--channels`` first, when given), or a DataError
+    that lists both sides and suggests a remap (``--topic SOURCE:=NAME``) or ``--channels``."""
+    if not np.isclose(rec.rate_hz, tm.rate_hz, rtol=1e-6):
+        raise DataError(f"{where}: rate {rec.rate_hz:g} Hz, the model expects {tm.rate_hz:g} Hz")
+    if channels is not None:
+        rec = rec.select(channels)
+    if rec.channels == tm.channels:
+        return rec
+    unnamed = all(re.fullmatch(r"ch\d+", c) for c in rec.channels)
+    if unnamed and rec.n_channels == len(tm.channels):
+        return rec.replace(channels=tm.channels)  # unnamed WAV channels, in the model's order
+    hint = ""
+    remaps = suggest_remap(rec.channels, tm.channels)
+    if set(tm.channels) <= set(rec.channels):
+        hint = f"; choose them with --channels {','.join(tm.channels)}"
+    elif remaps:
+        hint = "; read the recording's topic under the model's name with " + " ".join(
+            f"--topic {r}" for r in remaps)
+    raise DataError(
+        f"{where}: {rec.n_channels} channel(s) {', '.join(rec.channels)}; the model "
+        f"{model_name} was trained on {len(tm.channels)} channel(s) "
+        f"{', '.join(tm.channels)}{hint}"
     )
 
 

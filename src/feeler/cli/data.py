@@ -165,7 +165,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
 def _info_args(args: argparse.Namespace) -> argparse.Namespace:
     return argparse.Namespace(
         data=args.path, format=args.format, channels=args.channels, rate_hz=args.rate_hz,
-        topics=args.topics, resample_hz=args.resample_hz,
+        topics=args.topics, resample_hz=args.resample_hz, labels_topic=args.labels_topic,
     )
 
 

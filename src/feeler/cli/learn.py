@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import re
 import sys
 
 import numpy as np
@@ -24,6 +23,7 @@ from feeler.cli.common import (
     check_window_options,
     dump_json,
     load,
+    match_model,
     progress,
     require_classes,
 )
@@ -266,6 +266,8 @@ def cmd_train(args: argparse.Namespace) -> int:
         "n_runs": w.n_runs,
         "feeler_version": __version__,
         "train_accuracy": float(np.mean(est.predict(w.X) == w.y)),
+        "topics": list(args.topics) if args.topics else None,
+        "labels_topic": args.labels_topic,
     }
     model = TrainedModel(
         est, args.window_s, w.rate_hz, w.channels, tuple(str(c) for c in est.classes_), info
@@ -279,29 +281,6 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _matching_recording(rec: Recording, tm: TrainedModel, args: argparse.Namespace) -> Recording:
-    """``rec`` with the model's channels, or a DataError naming both sides."""
-    if not np.isclose(rec.rate_hz, tm.rate_hz, rtol=1e-6):
-        raise DataError(
-            f"{args.recording}: rate {rec.rate_hz:g} Hz, the model expects {tm.rate_hz:g} Hz"
-        )
-    if args.channels is not None:
-        rec = rec.select(args.channels)
-    if rec.channels == tm.channels:
-        return rec
-    unnamed = all(re.fullmatch(r"ch\d+", c) for c in rec.channels)
-    if unnamed and rec.n_channels == len(tm.channels):
-        return rec.replace(channels=tm.channels)  # unnamed WAV channels, in the model's order
-    hint = ""
-    if set(tm.channels) <= set(rec.channels):
-        hint = f"; choose them with --channels {','.join(tm.channels)}"
-    raise DataError(
-        f"{args.recording}: {rec.n_channels} channel(s) {', '.join(rec.channels)}; the model "
-        f"{args.model} was trained on {len(tm.channels)} channel(s) "
-        f"{', '.join(tm.channels)}{hint}"
-    )
-
-
 def cmd_classify(args: argparse.Namespace) -> int:
     tm = load_model(args.model)
     if len(tm.classes) < 2:
@@ -310,8 +289,8 @@ def cmd_classify(args: argparse.Namespace) -> int:
             "train it on at least two"
         )
     rec = read_recording(args.recording, rate_hz=args.rate_hz, topics=args.topics,
-                         resample_hz=args.resample_hz)
-    rec = _matching_recording(rec, tm, args)
+                         resample_hz=args.resample_hz, labels_topic=args.labels_topic)
+    rec = match_model(rec, tm, args.recording, args.model, channels=args.channels)
     unlabelled = rec.replace(segments=(), label="?")
     w = make_windows([unlabelled], window_s=tm.window_s)
     est = tm.estimator

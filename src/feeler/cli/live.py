@@ -17,7 +17,7 @@ import numpy as np
 
 from feeler._files import check_output_file, write_json
 from feeler._validation import check_real
-from feeler.cli.common import add_command
+from feeler.cli.common import add_bag_options, add_command, match_model
 from feeler.errors import ParameterError
 from feeler.models import StationaryNaiveBayes, TrainedModel, load_model, save_model
 from feeler.runtime.hub import HubClient, HubConfig, Subscriber
@@ -93,6 +93,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="soundcard/serial sources: the device's sample rate")
     p.add_argument("--serial-format", choices=("line", "binary"), default="line",
                    help="serial sources: text lines of numbers or binary frames")
+    add_bag_options(p, labels=False)  # file sources that are ROS bags: --topic SOURCE:=NAME
     p.add_argument("--host", default="127.0.0.1", help="hub address (default 127.0.0.1)")
     p.add_argument("--allow-remote", action="store_true",
                    help="allow a non-loopback --host (exposes the hub to the network)")
@@ -161,7 +162,8 @@ def source_spec(args: argparse.Namespace, model: TrainedModel) -> SourceSpec:
         rec = synthetic_recording(model, args.seed)
         return SourceSpec("recording", {"recording": rec, "loop": True}, capacity_s=cap)
     if kind == "file":
-        rec = read_recording(arg)
+        rec = read_recording(arg, topics=args.topics, resample_hz=args.resample_hz)
+        rec = match_model(rec, model, arg, args.model or "feeler live's default model")
         return SourceSpec("recording", {"recording": rec, "loop": False,
                                         "realtime": not args.as_fast_as_possible},
                           capacity_s=cap)

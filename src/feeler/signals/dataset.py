@@ -5,7 +5,10 @@ Two layouts are understood:
 ``folder``
     ``<root>/<label>/<run>.<wav|csv|npz|mcap|bag|db3>`` — one sub-folder per terrain, one file
     (or ROS 2 bag folder ``<root>/<label>/<run>/metadata.yaml``) per run. A run with a
-    ``<run>.labels.csv`` sidecar is labelled by its segments instead.
+    ``<run>.labels.csv`` sidecar, or a ROS bag read with a labels topic, is labelled by its
+    segments instead. ROS bags (ROS 2 bag folders, ``.bag``, ``.db3`` and ROS ``.mcap``
+    files) may also sit in ``<root>`` itself, one drive each, when each carries its own
+    labels (a labels topic or a sidecar): ``<root>/<run>/metadata.yaml``.
 ``borealtc``
     The BorealTC layout (LaRocque et al., IROS 2024): ``<root>/<LABEL>/imu_XX.csv`` (100 Hz,
     ``wx,wy,wz,ax,ay,az``) beside ``pro_XX.csv`` (about 6.5 Hz, ``curL,curR,velL,velR``). The
@@ -26,7 +29,7 @@ import numpy as np
 from feeler.errors import DataError, ParameterError
 from feeler.signals.io import SUFFIXES, read_csv, read_recording
 from feeler.signals.recording import Recording, check_compatible
-from feeler.signals.rosbag import is_rosbag_folder
+from feeler.signals.rosbag import is_rosbag, is_rosbag_folder
 
 __all__ = [
     "BOREALTC_IMU_CHANNELS",
@@ -138,8 +141,10 @@ def load_folder(
     rate_hz: float | None = None,
     topics: Sequence[str] | None = None,
     resample_hz: float | None = None,
+    labels_topic: str | None = None,
 ) -> Dataset:
-    """Read a ``<root>/<label>/<run>.<wav|csv|npz|mcap|bag|db3>`` dataset folder.
+    """Read a ``<root>/<label>/<run>.<wav|csv|npz|mcap|bag|db3>`` dataset folder, or a folder
+    of ROS bags that label themselves (``<root>/<run>/metadata.yaml``).
 
     Parameters
     ----------
@@ -151,23 +156,25 @@ def load_folder(
         Topics of ROS bags to read.
     resample_hz : float, optional
         Resample ROS bags onto an even clock at this rate.
+    labels_topic : str, optional
+        A ``std_msgs/msg/String`` topic that labels each ROS bag (it wins over the class
+        folder's name and a sidecar).
 
     Raises
     ------
     DataError
-        If the folder is missing, holds no recordings, a class folder is empty, or the
-        folder holds ROS 2 bag folders where class folders belong.
+        If the folder is missing, holds no recordings, a class folder is empty, or a ROS bag
+        in ``root`` itself carries no labels (no labels topic, no sidecar).
     """
     base = Path(root)
     if not base.is_dir():
         raise DataError(f"{base}: no such dataset folder")
-    recs = []
+    opts = {"channels": channels, "rate_hz": rate_hz, "topics": topics,
+            "resample_hz": resample_hz, "labels_topic": labels_topic}
+    recs = [_own_labels_run(f, base, opts) for f in sorted(_entries(base)) if _is_bag_run(f)]
     for cls_dir in sorted(p for p in _entries(base) if p.is_dir() and not p.name.startswith(".")):
         if is_rosbag_folder(cls_dir):
-            raise DataError(
-                f"{cls_dir}: a ROS 2 bag where a class folder belongs; read it alone, or put "
-                f"each bag under {base}/<label>/"
-            )
+            continue
         files = sorted(f for f in _entries(cls_dir) if _is_run(f))
         if not files:
             raise DataError(
@@ -175,18 +182,33 @@ def load_folder(
             )
         for f in files:
             rec = read_recording(
-                f,
-                channels=channels,
-                rate_hz=rate_hz,
-                label=cls_dir.name,
-                run_id=f"{cls_dir.name}/{f.stem}",
-                topics=topics,
-                resample_hz=resample_hz,
+                f, label=cls_dir.name, run_id=f"{cls_dir.name}/{f.stem}", **opts
             )
             recs.append(rec)
     if not recs:
         raise DataError(f"{base}: expected class sub-folders <label>/<run>.wav|csv|npz, found none")
     return Dataset(tuple(recs), str(base))
+
+
+def _is_bag_run(f: Path) -> bool:
+    """A ROS bag in a dataset folder's top level (a drive that labels itself)."""
+    if f.name.startswith("."):
+        return False
+    if f.is_dir():
+        return is_rosbag_folder(f)
+    return f.suffix.lower() in (".bag", ".db3", ".mcap") and is_rosbag(f)
+
+
+def _own_labels_run(f: Path, base: Path, opts: dict) -> Recording:
+    """A ROS bag of the top level, refused unless it carries its own labels."""
+    rec = read_recording(f, run_id=f.stem, **opts)
+    if not rec.segments:
+        raise DataError(
+            f"{f}: a ROS bag with no labels in the dataset folder {base}; label it with a "
+            f"labels topic (--labels-topic TOPIC) or a sidecar {f.stem}.labels.csv, or put it "
+            f"under {base}/<label>/"
+        )
+    return rec
 
 
 def _is_run(f: Path) -> bool:
@@ -306,6 +328,7 @@ def load_dataset(
     rate_hz: float | None = None,
     topics: Sequence[str] | None = None,
     resample_hz: float | None = None,
+    labels_topic: str | None = None,
 ) -> Dataset:
     """Read a dataset folder, or a single recording (a file or a ROS 2 bag folder) as a
     one-run dataset.
@@ -322,21 +345,26 @@ def load_dataset(
     rate_hz : float, optional
         Rate of CSV files without a time column.
     topics : sequence of str, optional
-        Topics of ROS bags to read (:func:`feeler.signals.rosbag.read_rosbag`).
+        Topics of ROS bags to read, each ``TOPIC`` or ``SOURCE:=NAME``
+        (:func:`feeler.signals.rosbag.read_rosbag`).
     resample_hz : float, optional
         Resample ROS bags onto an even clock at this rate.
+    labels_topic : str, optional
+        A ``std_msgs/msg/String`` topic that labels each ROS bag.
     """
     if format not in ("auto", "folder", "borealtc"):
         raise ParameterError(f"format must be 'auto', 'folder' or 'borealtc', got {format!r}")
     p = Path(path)
-    bags = {"topics": topics, "resample_hz": resample_hz}
+    bags = {"topics": topics, "resample_hz": resample_hz, "labels_topic": labels_topic}
     if p.is_file() or is_rosbag_folder(p):
         return Dataset((read_recording(p, channels=channels, rate_hz=rate_hz, **bags),), str(p))
     if not p.exists():
         raise DataError(f"{p}: no such file or folder")
     if format == "borealtc" or (format == "auto" and _is_borealtc(p)):
-        if topics is not None or resample_hz is not None:
-            raise DataError(f"{p}: topics and resample_hz apply to ROS bags, not to BorealTC")
+        if topics is not None or resample_hz is not None or labels_topic is not None:
+            raise DataError(
+                f"{p}: topics, labels_topic and resample_hz apply to ROS bags, not to BorealTC"
+            )
         return load_borealtc(p, channels=channels)
     return load_folder(_nested_dataset(p), channels=channels, rate_hz=rate_hz, **bags)
 

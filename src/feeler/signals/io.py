@@ -11,12 +11,14 @@ Conventions
 * ROS 1 bags (``.bag``), ROS 2 bags (a folder with ``metadata.yaml``, or its ``.db3`` /
   ``.mcap`` storage file) are read by :func:`feeler.signals.rosbag.read_rosbag`.
 * A recording that crosses terrains has a sidecar ``<name>.labels.csv`` next to it with the
-  columns ``start_s,end_s,label``.
+  columns ``start_s,end_s,label`` (seconds from the recording's start) or
+  ``start_stamp,end_stamp,label`` (absolute stamps on the recording's clock); see
+  :mod:`feeler.signals.labels`. A ROS bag can carry its labels on a topic instead
+  (``labels_topic``).
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import logging
 import os
@@ -34,6 +36,13 @@ from scipy.io import wavfile
 from feeler.errors import DataError, ParameterError
 from feeler.signals._riff import WavLayout, wav_layout
 from feeler.signals.mcap import mcap_kind, read_mcap
+from feeler.signals.labels import (
+    attach_sidecar,
+    find_sidecar,
+    labels_path,
+    read_labels,
+    write_labels,
+)
 from feeler.signals.recording import LabelSegment, Recording
 from feeler.signals.rosbag import is_rosbag, read_rosbag
 
@@ -54,70 +63,6 @@ logger = logging.getLogger(__name__)
 
 SUFFIXES = (".wav", ".csv", ".npz", ".mcap", ".bag", ".db3")
 _WAV_DTYPES = {"uint8": np.uint8, "int16": np.int16, "int32": np.int32, "float32": np.float32}
-
-
-def labels_path(path: str | os.PathLike) -> Path:
-    """The sidecar label file of a recording: ``run.wav`` → ``run.labels.csv``."""
-    p = Path(path)
-    return p.with_name(p.stem + ".labels.csv")
-
-
-def read_labels(path: str | os.PathLike) -> tuple[LabelSegment, ...]:
-    """Read label segments from a ``start_s,end_s,label`` CSV file."""
-    p = Path(path)
-    try:
-        with p.open(newline="", encoding="utf-8-sig") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise DataError(f"{p}: cannot read label file ({exc.strerror or exc})") from None
-    except UnicodeDecodeError as exc:
-        raise DataError(f"{p}: label file is not UTF-8 text (byte {exc.start})") from None
-    except csv.Error as exc:
-        raise DataError(f"{p}: malformed label file ({exc})") from None
-    if not rows or [c.strip() for c in rows[0]] != ["start_s", "end_s", "label"]:
-        found = rows[0] if rows else "an empty file"
-        raise DataError(f"{p}: expected the header start_s,end_s,label, found {found}")
-    segments = []
-    for i, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != 3:
-            raise DataError(f"{p}, line {i}: expected 3 fields, found {len(row)}")
-        try:
-            start, end = float(row[0]), float(row[1])
-        except ValueError:
-            raise DataError(
-                f"{p}, line {i}: start_s and end_s must be numbers, found {row[:2]}"
-            ) from None
-        if start < 0:
-            raise DataError(f"{p}, line {i}: start_s must be >= 0, got {row[0]}")
-        try:
-            segments.append(LabelSegment(start, end, row[2].strip()))
-        except DataError as exc:
-            raise DataError(f"{p}, line {i}: {exc}") from None
-    if not segments:
-        raise DataError(f"{p}: label file has no segments")
-    return tuple(segments)
-
-
-def write_labels(path: str | os.PathLike, segments: Sequence[LabelSegment]) -> Path:
-    """Write label segments as a ``start_s,end_s,label`` CSV file."""
-    p = Path(path)
-    with p.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(["start_s", "end_s", "label"])
-        for s in segments:
-            w.writerow([repr(float(s.start_s)), repr(float(s.end_s)), s.label])
-    return p
-
-
-def _attach(rec_kwargs: dict[str, Any], path: Path, label: str | None) -> dict[str, Any]:
-    side = labels_path(path)
-    if side.exists():
-        rec_kwargs["segments"] = read_labels(side)
-    elif label is not None and "segments" not in rec_kwargs:
-        rec_kwargs["label"] = label
-    return rec_kwargs
 
 
 def read_wav(
@@ -170,7 +115,7 @@ def read_wav(
         source=str(p),
         metadata={"format": "wav", "dtype": str(data.dtype)},
     )
-    return Recording(**_attach(kw, p, label))
+    return attach_sidecar(Recording(**kw), p, label)
 
 
 def _file_size(p: Path, what: str) -> int:
@@ -329,7 +274,7 @@ def read_csv(
         source=str(p),
         metadata=meta,
     )
-    return Recording(**_attach(kw, p, label))
+    return attach_sidecar(Recording(**kw), p, label)
 
 
 def _csv_rate(
@@ -553,7 +498,7 @@ def _npz_recording(z: Any, p: Path, label: str | None, run_id: str | None) -> Re
         kw["segments"] = segments
     elif label is not None:
         kw["label"] = label
-    return Recording(**_attach(kw, p, None))
+    return attach_sidecar(Recording(**kw), p)
 
 
 def read_recording(
@@ -565,6 +510,7 @@ def read_recording(
     run_id: str | None = None,
     topics: Sequence[str] | None = None,
     resample_hz: float | None = None,
+    labels_topic: str | None = None,
 ) -> Recording:
     """Read one recording, choosing the reader by the file suffix (.wav, .csv, .npz, .mcap,
     .bag, .db3) or, for a folder, by its ``metadata.yaml`` (a ROS 2 bag).
@@ -578,19 +524,27 @@ def read_recording(
     label, run_id : str, optional
         As for the individual readers.
     topics : sequence of str, optional
-        Topics of a ROS bag to read (:func:`feeler.signals.rosbag.read_rosbag`).
+        Topics of a ROS bag to read, each ``TOPIC`` or ``TOPIC:=NAME`` (read ``TOPIC`` under
+        the name ``NAME``; :func:`feeler.signals.rosbag.read_rosbag`).
     resample_hz : float, optional
         Resample a ROS bag's topics onto an even clock at this rate.
+    labels_topic : str, optional
+        A ``std_msgs/msg/String`` topic of a ROS bag that labels it (each message names the
+        terrain from its stamp until the next); it wins over a sidecar and ``label``.
 
     Raises
     ------
     DataError
-        An unknown format, a file the reader refuses, or ``topics`` / ``resample_hz`` given
-        for a file that is no ROS bag.
+        An unknown format, a file the reader refuses, ``topics`` / ``resample_hz`` /
+        ``labels_topic`` given for a file that is no ROS bag, or a sidecar whose times lie
+        outside the recording.
     """
     p = Path(path)
     suffix = p.suffix.lower()
-    bag = _is_bag(p, suffix, topics, resample_hz)
+    bag = _is_bag(p, suffix, topics, resample_hz, labels_topic)
+    if not bag and labels_topic is not None:
+        raise DataError(f"{p}: a labels topic (--labels-topic) applies to ROS bags; this is "
+                        f"a {suffix or 'folder'} recording")
     if not bag and (topics is not None or resample_hz is not None):
         what = (
             "a feeler live recording, whose samples are on /samples"
@@ -602,10 +556,13 @@ def read_recording(
                 f"this is {what}"
             )
     if bag:
-        rec = read_rosbag(p, topics=topics, resample_hz=resample_hz, label=label, run_id=run_id)
-        side = labels_path(p)
-        if side.exists():
-            rec = rec.replace(segments=read_labels(side))
+        rec = read_rosbag(p, topics=topics, resample_hz=resample_hz, run_id=run_id,
+                          labels_topic=labels_topic)
+        if labels_topic is None:
+            rec = attach_sidecar(rec, p, label)
+        elif find_sidecar(p) is not None:
+            logger.warning("%s: labelled by its topic %s; the sidecar %s is not read", p,
+                           labels_topic, find_sidecar(p))
     elif suffix == ".csv":
         return read_csv(p, rate_hz=rate_hz, channels=channels, label=label, run_id=run_id)
     elif suffix == ".wav":
@@ -613,17 +570,20 @@ def read_recording(
     elif suffix == ".npz":
         rec = read_npz(p, label=label, run_id=run_id)
     elif suffix == ".mcap":
-        rec = read_mcap(p, label=label, run_id=run_id)
+        rec = attach_sidecar(read_mcap(p, run_id=run_id), p, label)
     else:
         kinds = (*SUFFIXES, "a ROS 2 bag folder")
         raise DataError(f"{p}: unknown recording format {suffix!r}; expected one of {kinds}")
     return rec.select(channels)
 
 
-def _is_bag(p: Path, suffix: str, topics: Sequence[str] | None, resample_hz: float | None) -> bool:
+def _is_bag(p: Path, suffix: str, topics: Sequence[str] | None, resample_hz: float | None,
+            labels_topic: str | None = None) -> bool:
     """Whether ``p`` is read as a ROS bag. An MCAP file that is neither feeler's nor plainly
-    ROS (unreadable) goes to the ROS reader when topics or a resample rate are asked for."""
+    ROS (unreadable) goes to the ROS reader when topics, a labels topic or a resample rate
+    are asked for."""
     if suffix == ".mcap":
         kind = mcap_kind(p)
-        return kind == "ros" or (kind is None and (topics is not None or resample_hz is not None))
+        asked = topics is not None or resample_hz is not None or labels_topic is not None
+        return kind == "ros" or (kind is None and asked)
     return is_rosbag(p)
