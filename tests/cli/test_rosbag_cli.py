@@ -104,3 +104,91 @@ def test_train_on_a_folder_of_bags_and_classify_a_bag(tmp_path, bag_writer, caps
                  "--out", str(out)]) == 0
     rows = list(csv.DictReader(out.open()))
     assert len(rows) == 6 and {r["label"] for r in rows} == {"rough"}
+
+
+# ------------------------------------------------- robot logs: labels topic and remapping
+
+STR = "std_msgs/msg/String"
+TERRAINS = ((0.0, "grass"), (3.0, "paving"), (6.0, "grass"), (9.0, "paving"))
+
+
+def _terrain_imu(n, rate_hz, terrains, rng):
+    """IMU rows whose vibration tells the terrain: grass rough and broadband, paving a
+    smooth 20 Hz ripple."""
+    t = np.arange(n) / rate_hz
+    starts = np.array([s for s, _ in terrains])
+    name = np.array([lab for _, lab in terrains])[np.searchsorted(starts, t, side="right") - 1]
+    rough = rng.normal(0.0, 1.0, size=(n, 6))
+    ripple = 0.3 * np.sin(2 * np.pi * 20.0 * t)[:, None] + rng.normal(0.0, 0.05, size=(n, 6))
+    return np.where((name == "grass")[:, None], rough, ripple)
+
+
+def _drive_bag(bag_writer, path, topic, seed, storage="sqlite3", labels=True):
+    rate, n = 100.0, 1200
+    rng = np.random.default_rng(seed)
+    stamps = _clock(n, rate)
+    topics = {topic: (IMU, stamps, _terrain_imu(n, rate, TERRAINS, rng))}
+    receive = {topic: stamps}
+    if labels:
+        t = np.array([T0_NS + int(s * 1e9) for s, _ in TERRAINS], dtype=np.int64)
+        topics["/terrain"] = (STR, t, [lab for _, lab in TERRAINS])
+        receive["/terrain"] = t
+    return bag_writer(path, topics, storage=storage, receive_ns=receive)
+
+
+def test_a_folder_of_labelled_drives_trains_evaluates_and_classifies_remapped(
+        tmp_path, bag_writer, capsys):
+    """The goal: ROS 2 bags written by rosbags' writer, one drive each with /imu and /terrain,
+    train and evaluate with --labels-topic and no sidecar; the model classifies a bag whose
+    IMU is /imu/data once it is remapped to /imu."""
+    drives = tmp_path / "drives"
+    drives.mkdir()
+    for k in range(4):
+        _drive_bag(bag_writer, drives / f"drive{k}", "/imu", seed=k,
+                   storage="mcap" if k % 2 else "sqlite3")
+    assert not list(drives.rglob("*.labels.csv"))
+    data = ["--data", str(drives), "--topic", "/imu", "--labels-topic", "/terrain",
+            "--window-s", "0.5"]
+    ev = tmp_path / "eval.json"
+    assert main(["evaluate", *data, "--model", "svm", "--splits", "3", "--no-progress", "--jobs", "1",
+                 "--json", str(ev)]) == 0
+    d = json.loads(ev.read_text())
+    assert d["n_runs"] == 4 and d["classes"] == ["grass", "paving"]
+    assert d["n_windows"] == 4 * 24
+    assert d["accuracy_mean"] > 0.9
+    model = tmp_path / "imu.skops"
+    assert main(["train", *data, "--model", "svm", "--out", str(model)]) == 0
+    capsys.readouterr()
+
+    other = _drive_bag(bag_writer, tmp_path / "other", "/imu/data", seed=9, labels=False)
+    assert main(["classify", str(model), str(other), "--topic", "/imu/data"]) == 2
+    line = _error_line(capsys)
+    assert "the model" in line and "imu/data.angular_velocity.x" in line
+    assert "imu.angular_velocity.x" in line and "--topic /imu/data:=/imu" in line
+    out = tmp_path / "pred.csv"
+    assert main(["classify", str(model), str(other), "--topic", "/imu/data:=/imu",
+                 "--out", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 24
+    truth = [lab for s, lab in TERRAINS for _ in range(6)]
+    assert np.mean([r["label"] == t for r, t in zip(rows, truth, strict=True)]) > 0.9
+
+
+def test_dataset_info_and_convert_read_remapped_labelled_bags(tmp_path, bag_writer, capsys):
+    bag = _drive_bag(bag_writer, tmp_path / "drive", "/imu/data", seed=1)
+    out = tmp_path / "info.json"
+    assert main(["dataset", "info", str(bag), "--topic", "/imu/data:=/imu", "--labels-topic",
+                 "/terrain", "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["channels"][0] == "imu.angular_velocity.x" and list(d["topics"]) == ["/imu"]
+    assert d["classes"] == {"grass": {"runs": 1, "seconds": 6.0},
+                            "paving": {"runs": 1, "seconds": 6.0}}
+    conv = tmp_path / "conv"
+    assert main(["dataset", "convert", str(bag), "--topic", "/imu/data:=/imu",
+                 "--labels-topic", "/terrain", "--out", str(conv)]) == 0
+    (npz,) = conv.rglob("*.npz")
+    rec = read_npz(npz)
+    assert rec.channels[0] == "imu.angular_velocity.x" and rec.labels == ["grass", "paving"]
+    capsys.readouterr()
+    assert main(["dataset", "info", str(bag), "--topic", "/imu/data:=/imu:=/x"]) == 2
+    assert "expected TOPIC or SOURCE:=NAME" in _error_line(capsys)

@@ -249,7 +249,7 @@ def test_a_dataset_folder_of_bags(tmp_path, bag_writer):
     assert ds.channels == IMU_CHANNELS
     ds = load_dataset(root / "paving" / "run2", topics=["/imu/data"], resample_hz=100.0)
     assert len(ds) == 1 and ds.rate_hz == 100.0
-    with pytest.raises(DataError, match=r"run2: a ROS bag with no labels in the dataset folder .*--labels-topic"):
+    with pytest.raises(DataError, match=r"run2: a ROS bag with no labels .*--labels-topic"):
         load_dataset(root / "paving")
 
 

@@ -31,7 +31,7 @@ from feeler.errors import DataError, ParameterError
 from feeler.evaluation import PROTOCOLS, SMOOTHERS, evaluate
 from feeler.features import FEATURE_SETS, FeatureExtractor
 from feeler.models import MODELS, TrainedModel, load_model, make_model, save_model
-from feeler.signals import Recording, WindowSet, make_windows, read_recording
+from feeler.signals import WindowSet, make_windows, read_recording
 
 
 def _model_options(p: argparse.ArgumentParser) -> None:

@@ -35,7 +35,6 @@ from scipy.io import wavfile
 
 from feeler.errors import DataError, ParameterError
 from feeler.signals._riff import WavLayout, wav_layout
-from feeler.signals.mcap import mcap_kind, read_mcap
 from feeler.signals.labels import (
     attach_sidecar,
     find_sidecar,
@@ -43,6 +42,7 @@ from feeler.signals.labels import (
     read_labels,
     write_labels,
 )
+from feeler.signals.mcap import mcap_kind, read_mcap
 from feeler.signals.recording import LabelSegment, Recording
 from feeler.signals.rosbag import is_rosbag, read_rosbag
 
