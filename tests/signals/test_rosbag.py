@@ -217,7 +217,7 @@ def test_unreadable_bags_are_data_errors_naming_the_file(tmp_path, bag_writer):
         read_recording(path, topics=["/imu/data"])
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"\x89MCAP0\r\n" + b"\x00" * 40)
-    with pytest.raises(DataError, match=r"bad\.mcap: cannot read as a ROS bag"):
+    with pytest.raises(DataError, match=r"bad\.mcap: not a readable MCAP file"):
         read_recording(bad, topics=["/imu/data"])
     with pytest.raises(DataError, match=r"missing\.bag: no such file"):
         read_rosbag(tmp_path / "missing.bag", topics=["/imu/data"])

@@ -87,7 +87,7 @@ class McapRecorder:
                                    dir=self.path.parent)
         self._tmp = Path(tmp)
         self._fh = os.fdopen(fd, "wb")
-        self._w = Writer(self._fh)
+        self._w = Writer(self._fh, enable_data_crcs=True)  # every byte of the data section
         self._w.start(profile="", library="feeler")
         self._channels: dict[str, int] = {}
         for topic, schema in SCHEMAS.items():

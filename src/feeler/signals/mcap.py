@@ -7,20 +7,84 @@ The ``/samples`` topic holds blocks ``{"start_sample", "rate_hz", "channels", "s
 (JSON). Blocks are put in place by ``start_sample``; a gap (samples the recorder lost) is
 refused rather than silently closed up. An MCAP file of ROS messages (CDR) is a ROS 2 bag:
 :func:`mcap_kind` tells them apart and :mod:`feeler.signals.rosbag` reads the ROS ones.
+
+Integrity
+---------
+A file is read from start to end (the MCAP stream, not its summary), and every CRC it
+carries is checked: each chunk's CRC of its uncompressed records and, when the writer kept
+one, the data section's CRC (``feeler live --record`` keeps both). A file that ends before
+its data section does (no ``DataEnd`` record), a record longer than the file, a chunk that
+claims more than :data:`MAX_CHUNK_BYTES` uncompressed, or any record that cannot be parsed
+is refused: every damaged file gives one :class:`~feeler.errors.DataError` naming the file
+(and the topic, for a bad message), never samples that differ from those written.
 """
 
 from __future__ import annotations
 
 import json
 import os
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from feeler.errors import DataError
 from feeler.signals.recording import Recording
 
-__all__ = ["mcap_kind", "read_mcap"]
+__all__ = ["MAX_CHUNK_BYTES", "check_mcap", "iter_mcap", "mcap_kind", "read_mcap"]
+
+#: The largest uncompressed chunk a reader accepts (a damaged size field cannot make it
+#: allocate more).
+MAX_CHUNK_BYTES = 1 << 30
+
+
+def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
+    """The records of the MCAP file ``path`` in order, chunks opened, every CRC checked.
+
+    Yields ``mcap.records`` records (``Header``, ``Schema``, ``Channel``, ``Message``,
+    ``Metadata``, ... ``DataEnd``, the summary records, ``Footer``).
+
+    Raises
+    ------
+    DataError
+        The file cannot be opened, a CRC does not match, a record cannot be parsed or is
+        longer than the file, a chunk claims more than :data:`MAX_CHUNK_BYTES`, or the file
+        ends before its ``DataEnd`` record. The message names the file.
+    """
+    from mcap.records import Chunk, DataEnd
+    from mcap.stream_reader import StreamReader, breakup_chunk
+
+    p = Path(path)
+    ended = False
+    try:
+        size = p.stat().st_size
+        with open(p, "rb") as fh:
+            reader = StreamReader(fh, emit_chunks=True, validate_crcs=True,
+                                  record_size_limit=size)
+            for record in reader.records:
+                if isinstance(record, Chunk):
+                    if record.uncompressed_size > MAX_CHUNK_BYTES:
+                        raise DataError(
+                            f"{p}: a chunk claims {record.uncompressed_size} bytes "
+                            f"uncompressed, more than {MAX_CHUNK_BYTES}; the file is damaged"
+                        )
+                    yield from breakup_chunk(record, validate_crc=True)
+                    continue
+                ended = ended or isinstance(record, DataEnd)
+                yield record
+    except DataError:
+        raise
+    except Exception as exc:  # the reader boundary: a damaged file fails in many ways
+        raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
+    if not ended:
+        raise DataError(f"{p}: the MCAP file ends before its data section does (truncated)")
+
+
+def check_mcap(path: str | os.PathLike) -> None:
+    """Read the whole MCAP file ``path`` and check every CRC (:func:`iter_mcap`)."""
+    for _ in iter_mcap(path):
+        pass
 
 
 def mcap_kind(path: str | os.PathLike) -> str | None:
@@ -29,28 +93,59 @@ def mcap_kind(path: str | os.PathLike) -> str | None:
     channels).
 
     The file's summary is read when it has one; otherwise its first channel record decides.
+    Nothing is validated here: the readers check the file when they read it.
     """
-    from mcap.exceptions import McapError
     from mcap.reader import make_reader
     from mcap.records import Channel
     from mcap.stream_reader import StreamReader
 
     try:
+        size = os.path.getsize(path)
         with open(path, "rb") as fh:
             summary = make_reader(fh).get_summary()
             if summary is not None:
                 encodings = {c.message_encoding for c in summary.channels.values()}
             else:
                 fh.seek(0)
-                first = next((r for r in StreamReader(fh).records if isinstance(r, Channel)), None)
+                records = StreamReader(fh, record_size_limit=size).records
+                first = next((r for r in records if isinstance(r, Channel)), None)
                 encodings = {first.message_encoding} if first is not None else set()
-    except (McapError, OSError, ValueError, EOFError):
+    except Exception:  # any damage: not a kind feeler knows (the reader then says why)
         return None
     if "json" in encodings:
         return "feeler"
     if encodings & {"cdr", "ros1"}:
         return "ros"
     return None
+
+
+def _block(p: Path, topic: str, data: bytes) -> tuple[int, float, tuple[str, ...], np.ndarray]:
+    """``(start_sample, rate_hz, channels, samples)`` of one ``/samples`` message."""
+    bad = f"{p}: topic {topic}: a message is not a samples block"
+    try:
+        d = json.loads(data)
+    except (ValueError, RecursionError) as exc:
+        raise DataError(f"{bad} (not JSON: {exc})") from None
+    if not isinstance(d, dict) or not {"start_sample", "rate_hz", "channels",
+                                       "samples"} <= set(d):
+        raise DataError(f"{bad} ({{start_sample, rate_hz, channels, samples}})")
+    start, rate, channels = d["start_sample"], d["rate_hz"], d["channels"]
+    if not isinstance(start, int) or isinstance(start, bool) or start < 0:
+        raise DataError(f"{bad}: start_sample must be an integer >= 0, got {start!r}")
+    if not isinstance(rate, int | float) or isinstance(rate, bool) or not np.isfinite(rate) \
+            or rate <= 0:
+        raise DataError(f"{bad}: rate_hz must be a number > 0, got {rate!r}")
+    if not isinstance(channels, list) or not channels or not all(
+            isinstance(c, str) for c in channels):
+        raise DataError(f"{bad}: channels must be a list of names, got {channels!r}")
+    try:
+        x = np.asarray(d["samples"], dtype=float)
+    except (TypeError, ValueError):
+        raise DataError(f"{bad}: samples must be rows of numbers") from None
+    if x.ndim != 2 or x.shape[0] != len(channels) or x.shape[1] == 0:
+        raise DataError(f"{bad}: samples must be {len(channels)} non-empty rows, one per "
+                        f"channel, found shape {x.shape}")
+    return start, float(rate), tuple(channels), x
 
 
 def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | None = None,
@@ -77,32 +172,31 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
     Raises
     ------
     DataError
-        Not an MCAP file, no samples, blocks that disagree on rate or channels, or a gap.
+        Not an MCAP file, a damaged one (see the module notes), no samples, a message that
+        is not a samples block, blocks that disagree on rate or channels, or a gap.
     """
-    from mcap.exceptions import McapError
-    from mcap.reader import make_reader
+    from mcap.records import Channel, Message, Metadata
 
     p = Path(path)
     blocks: list[tuple[int, np.ndarray]] = []
     rate = channels = None
     info: dict[str, str] = {}
-    try:
-        with open(p, "rb") as fh:
-            reader = make_reader(fh)
-            for _, _, msg in reader.iter_messages(topics=[topic]):
-                d = json.loads(msg.data)
-                if rate is None:
-                    rate, channels = float(d["rate_hz"]), tuple(d["channels"])
-                elif float(d["rate_hz"]) != rate or tuple(d["channels"]) != channels:
-                    raise DataError(f"{p}: {topic} blocks disagree on rate or channels")
-                blocks.append((int(d["start_sample"]), np.asarray(d["samples"], dtype=float)))
-            for record in reader.iter_metadata():
-                if record.name == "feeler":
-                    info = dict(record.metadata)
-    except (McapError, OSError, ValueError, KeyError) as exc:
-        if isinstance(exc, DataError):
-            raise
-        raise DataError(f"{p}: not a readable feeler MCAP recording ({exc})") from None
+    ids: set[int] = set()
+    for record in iter_mcap(p):
+        if isinstance(record, Channel) and record.topic == topic:
+            if record.message_encoding != "json":
+                raise DataError(f"{p}: topic {topic} is {record.message_encoding!r}, not the "
+                                "JSON of a feeler recording")
+            ids.add(record.id)
+        elif isinstance(record, Message) and record.channel_id in ids:
+            start, r, ch, x = _block(p, topic, record.data)
+            if rate is None:
+                rate, channels = r, ch
+            elif r != rate or ch != channels:
+                raise DataError(f"{p}: {topic} blocks disagree on rate or channels")
+            blocks.append((start, x))
+        elif isinstance(record, Metadata) and record.name == "feeler":
+            info = dict(record.metadata)
     if not blocks:
         raise DataError(f"{p}: no messages on {topic}")
     blocks.sort(key=lambda b: b[0])

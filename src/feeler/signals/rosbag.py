@@ -60,7 +60,7 @@ import numpy as np
 from feeler._validation import check_real
 from feeler.errors import DataError, ParameterError
 from feeler.signals.labels import segments_from_messages
-from feeler.signals.mcap import mcap_kind
+from feeler.signals.mcap import check_mcap, mcap_kind
 from feeler.signals.recording import Recording
 
 __all__ = [
@@ -304,6 +304,8 @@ def _read_streams(p: Path, topics: Sequence[str] | None, labels_topic: str | Non
     if not p.exists():
         raise DataError(f"{p}: no such file or folder")
     remap = _parse_topics(topics)
+    for f in [p] if p.suffix.lower() == ".mcap" else sorted(p.glob("*.mcap")) if p.is_dir() else []:
+        check_mcap(f)  # rosbags checks no CRC: a damaged MCAP storage file is refused first
     ros1 = p.suffix.lower() == ".bag"
     store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
     stamps: dict[str, list[int]] = {}
