@@ -16,12 +16,15 @@ one, the data section's CRC (``feeler live --record`` keeps both). A file that e
 its data section does (no ``DataEnd`` record), a record longer than the file, a chunk that
 claims more than :data:`MAX_CHUNK_BYTES` uncompressed, or any record that cannot be parsed
 is refused: every damaged file gives one :class:`~feeler.errors.DataError` naming the file
-(and the topic, for a bad message), never samples that differ from those written.
+(and the topic, for a bad message), never samples that differ from those written. A file
+whose writer kept no CRC at all (rosbags' MCAP writer writes every CRC field as 0) cannot be
+checked that way; reading one logs a warning.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import os
 from collections.abc import Iterator
 from pathlib import Path
@@ -33,6 +36,8 @@ from feeler.errors import DataError
 from feeler.signals.recording import Recording
 
 __all__ = ["MAX_CHUNK_BYTES", "check_mcap", "iter_mcap", "mcap_kind", "read_mcap"]
+
+logger = logging.getLogger(__name__)
 
 #: The largest uncompressed chunk a reader accepts (a damaged size field cannot make it
 #: allocate more).
@@ -57,6 +62,7 @@ def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
 
     p = Path(path)
     ended = False
+    crcs = 0  # CRC fields that were not 0 (a writer may keep none)
     try:
         size = p.stat().st_size
         with open(p, "rb") as fh:
@@ -69,9 +75,12 @@ def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
                             f"{p}: a chunk claims {record.uncompressed_size} bytes "
                             f"uncompressed, more than {MAX_CHUNK_BYTES}; the file is damaged"
                         )
+                    crcs += record.uncompressed_crc != 0
                     yield from breakup_chunk(record, validate_crc=True)
                     continue
-                ended = ended or isinstance(record, DataEnd)
+                if isinstance(record, DataEnd):
+                    ended = True
+                    crcs += record.data_section_crc != 0
                 yield record
     except DataError:
         raise
@@ -79,6 +88,9 @@ def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
         raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
     if not ended:
         raise DataError(f"{p}: the MCAP file ends before its data section does (truncated)")
+    if not crcs:
+        logger.warning("%s: the MCAP file carries no CRC (its writer kept none); damage to "
+                       "its messages cannot be detected", p)
 
 
 def check_mcap(path: str | os.PathLike) -> None:
