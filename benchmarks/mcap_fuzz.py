@@ -165,7 +165,7 @@ def outcome(read, truth: np.ndarray, feeler: bool) -> tuple[str, str | None]:
         x = read()
     except DataError:
         return "refused", None
-    except Exception as exc:  # noqa: BLE001 -- what escapes is what is being counted
+    except Exception as exc:  # what escapes feeler is what is being counted
         return ("crash", type(exc).__name__) if feeler else ("refused", None)
     same = x.shape == truth.shape and np.array_equal(x, truth)
     return ("same" if same else "changed"), None
