@@ -37,6 +37,7 @@ ALLOWED: dict[str, set[str] | str] = {
     },
     "reproduce": ANY,
     "viz": ANY,
+    "foxglove": ANY,  # an output stage like viz: only cli imports it
     "cli": ANY,
 }
 

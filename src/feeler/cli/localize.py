@@ -35,12 +35,16 @@ def register_localize(sim_subparsers: argparse._SubParsersAction) -> argparse.Ar
         outputs="  --json: filter, start, runs, seconds, median_error_m, p90_error_m, "
         "final_error_m (one per run),\n  heading_median_error_rad, converged_fraction (final "
         "error < 0.15 m, a fraction), ms_per_step,\n  odometry_median_error_m, "
-        "odometry_final_error_m, config, provenance",
+        "odometry_final_error_m, config, provenance; with --record, recording (path, steps,\n"
+        "  median_error_m of the replayed first run)\n  --record: MCAP for Foxglove (topics in "
+        "docs/cli.md)",
         examples=[
             "sim localize --filter particle --runs 5 --seconds 300 --start tracked "
             "--json particle.json",
             "sim localize --filter grid --start global --runs 20 --json grid-global.json "
             "--out figures/",
+            "sim localize --filter particle --runs 1 --seconds 60 --json p.json "
+            "--record particle.mcap",
         ],
     )
     p.add_argument("--filter", required=True, metavar="|".join(FILTER_NAMES),
@@ -70,13 +74,35 @@ def register_localize(sim_subparsers: argparse._SubParsersAction) -> argparse.Ar
     p.add_argument("--out", default=None, metavar="DIR",
                    help="write trajectory, belief and error figures here")
     p.add_argument("--json", required=True, metavar="OUT", help="write the results as JSON")
+    p.add_argument("--record", default=None, metavar="OUT.mcap",
+                   help="also replay the first run into an MCAP file for Foxglove: the arena, "
+                   "true and believed poses, whiskers and contacts, the particles or grid "
+                   "belief, texture probabilities and events on Foxglove's schemas (layout: "
+                   "docs/foxglove/feeler.json)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_localize, output_files=("json",), output_dirs=("out",))
+    p.set_defaults(func=cmd_localize, output_files=("json", "record"), output_dirs=("out",))
     return p
+
+
+def _record(cfg: LocalizationConfig, path: Path) -> dict:
+    """Replay the first run into ``path`` for Foxglove; what was written."""
+    from feeler.experiments.localization import build_setup, replay_first_run
+    from feeler.foxglove.runs import LocalizationShow, recording
+    from feeler.sim.tactile import CRUNCHBOT_LAYOUT
+
+    meta = {"command": "feeler sim localize", "filter": cfg.filter, "start": cfg.start,
+            "seed": str(cfg.seed), "arena_seed": str(cfg.arena_seed), "run": "1"}
+    arena = build_setup(cfg).arena  # cached: the replay reuses it
+    with recording(path, meta) as (rec, sink):
+        show = LocalizationShow(sink, arena, CRUNCHBOT_LAYOUT, recorder=rec,
+                                filter_name=cfg.filter)
+        _, numbers = replay_first_run(cfg, show)
+    return {"path": str(path), "steps": show.steps, "median_error_m": numbers["median_error_m"]}
 
 
 def cmd_localize(args: argparse.Namespace) -> int:
     json_path = check_output_file(args.json)
+    record_path = None if args.record is None else check_output_file(args.record)
     out_dir = None if args.out is None else check_output_dir(args.out)
     cfg = LocalizationConfig(
         filter=args.filter, start=args.start, runs=args.runs, seconds=args.seconds,
@@ -92,6 +118,8 @@ def cmd_localize(args: argparse.Namespace) -> int:
         from feeler.viz.localization import save_localization_figures
 
         doc["figures_written"] = [str(p) for p in save_localization_figures(record, out_dir)]
+    if record_path is not None:
+        doc["recording"] = _record(cfg, record_path)
     write_json(doc, json_path)
     n = record.numbers
     print(f"{cfg.filter}, {cfg.start}, {cfg.runs} × {cfg.seconds:g} s ({cfg.observations}): "

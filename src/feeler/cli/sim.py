@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from feeler import __version__
+from feeler._files import check_output_file
 from feeler.cli.common import add_command, dump_json, progress
 from feeler.cli.localize import register_localize
 from feeler.cli.rod_tables import register_rod_tables
@@ -83,8 +85,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--out", default=None, metavar="DIR", help="write trajectory.png here")
     c.add_argument("--json", default=None, metavar="OUT",
                    help="write the metrics as JSON ('-': stdout)")
+    c.add_argument("--record", default=None, metavar="OUT.mcap",
+                   help="record the run to MCAP for Foxglove: the track, the robot's pose, "
+                   "its sensors on or off the track, the classifier's track probability and "
+                   "the follower's states on Foxglove's schemas (docs/foxglove/feeler.json)")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
-    c.set_defaults(func=cmd_contour, output_files=("json",), output_dirs=("out",))
+    c.set_defaults(func=cmd_contour, output_files=("json", "record"), output_dirs=("out",))
     register_transition(sims)
     register_table2(sims)
     register_rod_tables(sims)
@@ -121,10 +127,11 @@ def cmd_contour(args: argparse.Namespace) -> int:
     print(f"track {track.length_m:.0f} m; {setup.info['sensor']}; classifier on "
           f"{setup.info['train_windows']} windows of {len(setup.info['classes'])} surfaces "
           f"({setup_s:.0f} s)", file=sys.stderr)
-    with progress(cfg.loops, "loops", enabled=not args.no_progress) as tick:
+    with (progress(cfg.loops, "loops", enabled=not args.no_progress) as tick,
+          _contour_recording(args.record, setup, cfg) as show):
         result = run_contour(setup.track, setup.sensor, setup.classifier, setup.follower,
                              loops=cfg.loops, max_sim_s=cfg.max_sim_s, seed=cfg.seed,
-                             progress=tick, config=cfg.run)
+                             progress=tick, config=cfg.run, on_step=show)
     out = result.to_dict()
     out.update(setup_seconds=round(setup_s, 2), map=args.map or "generated track",
                track_length_m=float(track.length_m), sensor=args.sensor,
@@ -140,5 +147,24 @@ def cmd_contour(args: argparse.Namespace) -> int:
         # save_figure writes the PNG and its SVG twin atomically itself
         save_figure(trajectory_figure(setup.track, result, loops=cfg.figure_loops), path)
         out["figure"] = str(path)
+    if args.record is not None:
+        out["recording"] = {"path": str(args.record), "steps": show.steps}
     dump_json(out, args.json)
     return 0 if not result.lost else 1
+
+
+@contextlib.contextmanager
+def _contour_recording(path: str | None, setup, cfg):
+    """A :class:`feeler.foxglove.runs.ContourShow` recording into ``path`` (None: nothing)."""
+    if path is None:
+        yield None
+        return
+    from feeler.foxglove.runs import ContourShow, recording
+    from feeler.world import World
+
+    check_output_file(path)
+    mounts = {m.name: (m.x_m, m.y_m) for m in cfg.run.robot.mounts}
+    meta = {"command": "feeler sim contour", "seed": str(cfg.seed), "loops": str(cfg.loops)}
+    with recording(path, meta) as (_, sink):
+        yield ContourShow(sink, World(terrain=setup.track.map), mounts,
+                          tuple(setup.classifier.sensors), cfg.run.track_terrain)

@@ -234,6 +234,7 @@ def run_contour(
     seed: int | None = 0,
     progress: Callable[[int], None] | None = None,
     config: RunConfig | None = None,
+    on_step: Callable[[float, np.ndarray, Any, str], None] | None = None,
 ) -> ContourResult:
     """Follow ``track`` for ``loops`` laps, or until lost or ``max_sim_s``.
 
@@ -254,6 +255,10 @@ def run_contour(
     progress : callable, optional
         Called with the number of laps just completed, each time one is.
     config : RunConfig, optional
+    on_step : callable, optional
+        Called after every step as ``on_step(t_s, pose, decision, state)``: the time, the
+        robot's true pose, the classifier's latest :class:`~feeler.control.online.Decision`
+        (None before the first) and the follower's state name; for showing a run.
 
     Returns
     -------
@@ -279,7 +284,9 @@ def run_contour(
                      dt_s=cfg.dt_s, track_terrain=cfg.track_terrain,
                      start_noise=cfg.start_noise, velocity_noise=cfg.velocity_noise,
                      max_speed_mps=cfg.max_speed_mps, max_turn_radps=cfg.max_turn_radps)
-    return _Loop(track, env, classifier, follower, cfg, loops, max_sim_s, seed, progress).run()
+    loop = _Loop(track, env, classifier, follower, cfg, loops, max_sim_s, seed, progress)
+    loop.on_step = on_step
+    return loop.run()
 
 
 def _locator(track: TrackLike) -> Callable[[np.ndarray], tuple[float, float]]:
@@ -319,6 +326,7 @@ class _Loop:
             track, env, classifier, follower, cfg)
         self.loops, self.max_sim_s, self.seed = loops, max_sim_s, seed
         self.progress = progress or (lambda n: None)
+        self.on_step: Callable[[float, np.ndarray, Any, str], None] | None = None
         self.locate = _locator(track)
         corner = getattr(track, "sharp_corner_xy", None)
         self.corner = None if corner is None else np.asarray(corner, dtype=float)
@@ -353,12 +361,14 @@ class _Loop:
         k = 0
         n_turns = 0
         pose = info["pose"]
+        latest = None  # the classifier's latest decision (for on_step)
         for k in range(1, n_max + 1):
             t0 = perf()
             d = None if obs is None else clf.push(obs)
             if d is not None:
                 left_on, right_on = d.on_track[il], d.on_track[ir]
                 p_track = (d.p_track[il], d.p_track[ir])
+                latest = d
             t1 = perf()
             v, w = follower.step(left_on, right_on, dt, p_track=p_track)
             state_steps[follower.state.value] += 1
@@ -372,6 +382,8 @@ class _Loop:
             obs, _, terminated, _, info = env.step((v / v_max, w / w_max))
             t3 = perf()
             pose = info["pose"]
+            if self.on_step is not None:
+                self.on_step(k * dt, pose, latest, follower.state.value)
             on = info["on_track"]
             for key in keys:
                 if on[key]:

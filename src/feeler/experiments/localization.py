@@ -206,7 +206,8 @@ def _start_belief(cfg: LocalizationConfig, truth0: np.ndarray,
     return pose, np.diag([0.15, 0.15, 0.1]) ** 2
 
 
-def _one_run(cfg: LocalizationConfig, setup: _Setup, seq: np.random.SeedSequence) -> dict:
+def _one_run(cfg: LocalizationConfig, setup: _Setup, seq: np.random.SeedSequence,
+             on_step: Callable[[int, Any, Any], None] | None = None) -> dict:
     g_ep, g_obs, g_start, g_filter = np.random.default_rng(seq).spawn(4)
     observer = make_observer(setup.chain, cfg.observations, g_obs)
     episode = simulate_episode(
@@ -224,8 +225,9 @@ def _one_run(cfg: LocalizationConfig, setup: _Setup, seq: np.random.SeedSequence
             s = setup.arena.size_m
             pose = np.array([s / 2, s / 2, 0.0])
             cov = np.diag([s * s / 12, s * s / 12, math.pi**2 / 3])
+    hook = None if on_step is None else (lambda k: on_step(k, episode, filt))
     means, sds, ms = track(filt, episode, seed=int(g_filter.integers(2**31)), pose=pose,
-                           cov=cov)
+                           cov=cov, on_step=hook)
     truth = episode.truth[1:]
     dr = dead_reckoning(tracked_pose, episode.odometry)
     return {
@@ -324,6 +326,25 @@ def run(config: LocalizationConfig, *, command: str | None = None,
             "0.15 m; odometry: dead reckoning from the tracked start belief.")
     return ExperimentRecord("localization", cfg, numbers, provenance(cfg.seed, command=command),
                             figures, desc)
+
+
+def replay_first_run(config: LocalizationConfig,
+                     on_step: Callable[[int, Any, Any], None]) -> tuple[Any, dict[str, Any]]:
+    """The first run of :func:`run` (same seeds, same numbers), calling
+    ``on_step(k, episode, filter)`` after each step ``k`` so that a caller can show it.
+
+    Returns
+    -------
+    setup : the arena, chain and tables of the run (``arena``, ``chain``, ``tables``)
+    numbers : dict
+        :func:`summarise` of that one run.
+    """
+    if not isinstance(config, LocalizationConfig):
+        raise ParameterError(f"config must be a LocalizationConfig, got {type(config).__name__}")
+    setup = build_setup(config)
+    first = np.random.SeedSequence(config.seed).spawn(config.runs)[0]
+    result = _one_run(config, setup, first, on_step)
+    return setup, summarise(config, [result])
 
 
 def arena_figure_data(arena: Arena) -> dict[str, Any]:

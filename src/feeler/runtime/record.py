@@ -26,7 +26,7 @@ from typing import Any
 
 from mcap.writer import Writer
 
-from feeler._files import check_output_file
+from feeler._files import _umask, check_output_file
 
 __all__ = ["SCHEMAS", "McapRecorder"]
 
@@ -86,6 +86,7 @@ class McapRecorder:
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".part",
                                    dir=self.path.parent)
         self._tmp = Path(tmp)
+        os.fchmod(fd, 0o666 & ~_umask())  # as every other output (mkstemp makes it 0600)
         self._fh = os.fdopen(fd, "wb")
         self._w = Writer(self._fh, enable_data_crcs=True)  # every byte of the data section
         self._w.start(profile="", library="feeler")
@@ -106,6 +107,19 @@ class McapRecorder:
         self._w.add_message(channel_id=self._channels[topic], log_time=int(log_time_ns),
                             publish_time=int(log_time_ns), sequence=self.messages,
                             data=json.dumps(data, separators=(",", ":")).encode())
+        self.messages += 1
+
+    def write_encoded(self, topic: str, data: bytes, log_time_ns: int, *, schema_name: str,
+                      schema_encoding: str, schema_data: bytes, message_encoding: str) -> None:
+        """Add one message already encoded, on a channel outside :data:`SCHEMAS` (such as a
+        Foxglove well-known schema in protobuf), registered on its first message."""
+        if topic not in self._channels:
+            sid = self._w.register_schema(name=schema_name, encoding=schema_encoding,
+                                          data=schema_data)
+            self._channels[topic] = self._w.register_channel(
+                topic=topic, message_encoding=message_encoding, schema_id=sid)
+        self._w.add_message(channel_id=self._channels[topic], log_time=int(log_time_ns),
+                            publish_time=int(log_time_ns), sequence=self.messages, data=data)
         self.messages += 1
 
     def close(self) -> Path:

@@ -1,0 +1,108 @@
+"""What a run shows in Foxglove, step by step: feeler's state → messages on :data:`TOPICS`.
+
+Each function takes a sink (:class:`~feeler.foxglove.sink.FoxgloveSink`: a recording, a
+WebSocket server or both) and logs the messages of one kind. The simulated runs
+(``feeler sim localize|contour --record``) and the live runtime (``feeler live --record``,
+``--foxglove``) call the same functions, so their files and streams are alike.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from feeler.foxglove import messages as fm
+from feeler.foxglove.sink import FoxgloveSink
+
+__all__ = ["publish_belief", "publish_event", "publish_poses", "publish_probabilities",
+           "publish_scene", "publish_whiskers", "softmax"]
+
+
+def publish_scene(sink: FoxgloveSink, world: Any, t_ns: int = 0) -> None:
+    """The ground, walls and obstacles of a :class:`feeler.world.World` on ``/scene``."""
+    sink.log("/scene", fm.terrain_scene(world.terrain, t_ns=t_ns, walls=world.walls,
+                                        obstacles=world.obstacles), t_ns)
+
+
+def publish_poses(sink: FoxgloveSink, t_ns: int, *, truth: Sequence[float] | None = None,
+                  belief: Sequence[float] | None = None) -> None:
+    """The true and believed poses ``[x_m, y_m, theta_rad]`` as the ``robot`` and ``belief``
+    frames (``/tf``) and as ``/pose/truth``, ``/pose/belief``."""
+    frames = {}
+    if truth is not None and np.isfinite(truth).all():
+        frames[fm.ROBOT] = truth
+        sink.log("/pose/truth", fm.pose_in_frame(t_ns, truth), t_ns)
+    if belief is not None and np.isfinite(belief).all():
+        frames[fm.BELIEF] = belief
+        sink.log("/pose/belief", fm.pose_in_frame(t_ns, belief), t_ns)
+    if frames:
+        sink.log("/tf", fm.frame_transforms(t_ns, frames), t_ns)
+
+
+def publish_whiskers(sink: FoxgloveSink, t_ns: int, layout: Any, *,
+                     distance_m: Sequence[float] | None = None,
+                     floor_textures: Sequence[str] = (), terrain: Any = None,
+                     frame: str = fm.ROBOT) -> None:
+    """The whiskers on ``/whiskers``: contacts in red at their distance; each floor whisker
+    coloured by the texture it classifies (the terrain map's colour) and labelled with it."""
+    colours = []
+    if terrain is not None:
+        legend = list(terrain.legend)
+        colours = [terrain.colours[legend.index(t)] if t in legend else (1.0, 1.0, 0.2)
+                   for t in floor_textures]
+    sink.log("/whiskers", fm.whiskers_scene(t_ns, layout, distance_m=distance_m,
+                                            floor_labels=floor_textures,
+                                            floor_colours=colours, frame=frame), t_ns)
+
+
+def publish_belief(sink: FoxgloveSink, t_ns: int, filt: Any) -> bool:
+    """A filter's belief where it has one to show: a particle filter's particles
+    (``/belief/particles``) or a grid filter's belief over position, summed over headings
+    (``/belief/grid``). Returns whether anything was published."""
+    particles = getattr(filt, "particles_", None)
+    if particles is not None:
+        sink.log("/belief/particles",
+                 fm.belief_cloud(t_ns, particles, getattr(filt, "weights_", None)), t_ns)
+        return True
+    belief = getattr(filt, "belief_", None)
+    tables = getattr(filt, "tables", None)
+    if belief is not None and tables is not None and np.ndim(belief) == 3:
+        sink.log("/belief/grid", fm.belief_grid(t_ns, np.asarray(belief).sum(axis=0),
+                                                tables.cell_m, tables.origin_xy_m), t_ns)
+        return True
+    return False
+
+
+def softmax(loglik: Sequence[float]) -> np.ndarray:
+    """Probabilities from log-likelihoods (equal priors); NaN in, NaN out."""
+    x = np.asarray(loglik, dtype=float)
+    if not np.isfinite(x).all():
+        return np.full(x.shape, np.nan)
+    e = np.exp(x - x.max(axis=-1, keepdims=True))
+    return e / e.sum(axis=-1, keepdims=True)
+
+
+def publish_probabilities(sink: FoxgloveSink, t_ns: int, classes: Sequence[str],
+                          loglik: Sequence[float] | None = None, *,
+                          probabilities: Sequence[float] | None = None,
+                          sensor: str | None = None, label: str | None = None) -> str | None:
+    """One window's class probabilities on ``/texture/probabilities`` (from ``loglik``, or
+    given), with the sensor they are of; returns the label (default: the most probable
+    class; None when the probabilities are undefined)."""
+    p = softmax(loglik) if probabilities is None else np.asarray(probabilities, dtype=float)
+    if not np.isfinite(p).all():
+        return None
+    label = str(classes[int(np.argmax(p))]) if label is None else str(label)
+    msg = {"classes": [str(c) for c in classes], "probabilities": [float(v) for v in p],
+           "label": label, "p": {str(c): float(v) for c, v in zip(classes, p, strict=True)}}
+    if sensor is not None:
+        msg["sensor"] = str(sensor)
+    sink.log("/texture/probabilities", msg, t_ns)
+    return label
+
+
+def publish_event(sink: FoxgloveSink, t_ns: int, message: str, *, level: str = "info") -> None:
+    """An event (a whisk, a turn-in, a stop) on ``/log``."""
+    sink.log("/log", fm.log(t_ns, message, level=level), t_ns)
