@@ -4,7 +4,6 @@ CRCs checked)."""
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 import stat
@@ -19,15 +18,6 @@ from feeler.foxglove import messages as fm
 from feeler.world import make_arena
 
 
-def decode(schema_name: str, data: bytes):
-    """A message of the ``foxglove.<Name>`` schema, parsed by foxglove-schemas-protobuf."""
-    name = schema_name.split(".", 1)[1]
-    cls = getattr(importlib.import_module(f"foxglove_schemas_protobuf.{name}_pb2"), name)
-    msg = cls()
-    msg.ParseFromString(data)
-    return msg
-
-
 def mcap_messages(path):
     from mcap.reader import make_reader
 
@@ -40,7 +30,7 @@ def arena():
     return make_arena(rng=np.random.default_rng(0))
 
 
-def test_the_arena_scene_tiles_the_floor_in_its_textures_colours(arena):
+def test_the_arena_scene_tiles_the_floor_in_its_textures_colours(arena, decode):
     t = arena.world.terrain
     msg = decode("foxglove.SceneUpdate", fm.terrain_scene(
         t, walls=arena.world.walls, obstacles=arena.world.obstacles).encode())
@@ -60,7 +50,7 @@ def test_the_arena_scene_tiles_the_floor_in_its_textures_colours(arena):
     assert len(by_id["obstacles"].lines) == len(arena.world.obstacles)
 
 
-def test_poses_particles_grid_and_logs_decode_to_what_was_given():
+def test_poses_particles_grid_and_logs_decode_to_what_was_given(decode):
     tf = decode("foxglove.FrameTransforms",
                 fm.frame_transforms(1_500_000_000, {"robot": (1.0, 2.0, 0.5)}).encode())
     (t,) = tf.transforms
@@ -83,7 +73,7 @@ def test_poses_particles_grid_and_logs_decode_to_what_was_given():
     assert softmax([0.0, math.log(3.0)]).tolist() == pytest.approx([0.25, 0.75])
 
 
-def test_whiskers_touch_at_their_contact_distance():
+def test_whiskers_touch_at_their_contact_distance(decode):
     from feeler.sim.tactile import CRUNCHBOT_LAYOUT as L
 
     d = np.full(L.n_object, np.nan)
@@ -126,7 +116,7 @@ SMALL_LOC = ["sim", "localize", "--runs", "1", "--seconds", "6", "--cell-m", "0.
 
 @pytest.mark.parametrize(("flt", "cloud"), [("particle", "/belief/particles"),
                                             ("grid", "/belief/grid")])
-def test_sim_localize_record_is_a_foxglove_file(tmp_path, flt, cloud):
+def test_sim_localize_record_is_a_foxglove_file(tmp_path, flt, cloud, decode):
     out, rec = tmp_path / "loc.json", tmp_path / "run.mcap"
     assert main([*SMALL_LOC, "--filter", flt, "--json", str(out), "--record", str(rec)]) == 0
     assert stat.S_IMODE(rec.stat().st_mode) == 0o644 & ~_umask()
@@ -152,7 +142,7 @@ def test_sim_localize_record_is_a_foxglove_file(tmp_path, flt, cloud):
     assert probs and all(sum(p["probabilities"]) == pytest.approx(1.0) for p in probs)
 
 
-def test_sim_contour_record_shows_the_track_the_robot_and_its_sensors(tmp_path):
+def test_sim_contour_record_shows_the_track_the_robot_and_its_sensors(tmp_path, decode):
     rec = tmp_path / "contour.mcap"
     assert main(["sim", "contour", "--loops", "1", "--max-sim-s", "8", "--seed", "2",
                  "--record", str(rec), "--seconds-per-class", "40", "--runs-per-class", "4",

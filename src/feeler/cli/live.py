@@ -21,7 +21,7 @@ from feeler.cli.common import add_bag_options, add_command, match_model
 from feeler.errors import ParameterError
 from feeler.models import StationaryNaiveBayes, TrainedModel, load_model, save_model
 from feeler.runtime.hub import HubClient, HubConfig, Subscriber
-from feeler.runtime.record import SCHEMAS, McapRecorder
+from feeler.runtime.record import SCHEMAS
 from feeler.runtime.ring import RingReader, WriterGone
 from feeler.runtime.supervisor import SourceSpec, Supervisor
 from feeler.signals import Recording, make_windows, read_recording
@@ -50,7 +50,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "synthetic whisker textures at start-up (vinyl, smooth_carpet, rough_carpet; 0.1 s "
         "windows at 2 kHz).",
         outputs="  JSON: " + ", ".join(SUMMARY_KEYS) + "\n  --record: MCAP with /samples, "
-        "/result, /odometry, /pose, /contact, /source, /event",
+        "/result, /odometry, /pose, /contact, /source, /event\n  and the Foxglove topics "
+        "(/scene, /tf, /pose/belief, /whiskers, /texture/probabilities, /log)",
         examples=["live --source synthetic --robot pty --seconds 10 --json s.json",
                   "live --robot pty --behaviour explore --localize particle --record run.mcap"
                   " && feeler dataset info run.mcap"],
@@ -85,6 +86,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "also carry 'smoothed' and 'smoothed_label' (default: off)")
     p.add_argument("--record", type=Path, default=None, metavar="OUT.mcap",
                    help="record raw samples, results and odometry to MCAP (opens in Foxglove)")
+    p.add_argument("--foxglove", type=int, nargs="?", const=8765, default=None, metavar="PORT",
+                   help="serve the run over the Foxglove WebSocket protocol on 127.0.0.1:PORT "
+                   "(default 8765; 0: a free port, printed on stderr): the channels of "
+                   "--record's Foxglove topics (layout: docs/foxglove/feeler.json)")
     p.add_argument("--json", type=Path, default=None, metavar="OUT",
                    help="write the summary JSON here (default: standard output)")
     p.add_argument("--as-fast-as-possible", action="store_true",
@@ -437,9 +442,15 @@ def run_live(args: argparse.Namespace) -> dict[str, Any]:
         if args.localize is not None:
             sup.start("localizer", localize_main, (args.localize, endpoints, args.seed,
                                                    LOCALIZE_PERIOD_S), restart=True)
-        rec = McapRecorder(args.record, {"command": " ".join(sys.argv),
-                                         "model": str(args.model or "default")}
-                           ) if args.record else None
+        from feeler.foxglove.live import open_live_output  # the recording, Foxglove's view
+
+        rec = open_live_output(args.record, args.foxglove,
+                               {"command": " ".join(sys.argv),
+                                "model": str(args.model or "default")},
+                               arena_seed=ARENA_SEED if args.localize is not None else None)
+        if rec is not None and rec.server is not None:
+            print(f"Foxglove WebSocket: ws://127.0.0.1:{rec.server.port}", file=sys.stderr,
+                  flush=True)
         try:
             return _loop(args, sup, sub, reader, ring, rec, stop)
         finally:

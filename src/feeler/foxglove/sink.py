@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import json
 import logging
+import socket
+import time
 from typing import Any, Protocol
 
 from feeler.errors import ParameterError
@@ -116,8 +118,9 @@ class ServerSink:
     """
 
     def __init__(self, port: int = 8765, *, host: str = "127.0.0.1", name: str = "feeler") -> None:
-        import foxglove
         import foxglove.channels as fc
+
+        import foxglove
 
         if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
             raise ParameterError(f"port must be an integer 0..65535, got {port!r}")
@@ -132,8 +135,13 @@ class ServerSink:
                     message_encoding="json", context=self._ctx)
             else:
                 self._channels[topic] = getattr(fc, f"{kind}Channel")(topic, context=self._ctx)
-        self._server = foxglove.start_server(name=name, host=host, port=port,
-                                             context=self._ctx)
+        try:
+            self._server = foxglove.start_server(name=name, host=host, port=port,
+                                                 context=self._ctx)
+        except Exception as exc:  # the SDK's error for a port in use, a bad host, ...
+            for ch in self._channels.values():
+                ch.close()
+            raise ParameterError(f"cannot serve Foxglove on {host}:{port} ({exc})") from None
         self.port = int(self._server.port)
         self.host = host
         logger.info("Foxglove WebSocket server on ws://%s:%d", host, self.port)
@@ -147,20 +155,34 @@ class ServerSink:
         else:
             ch.log(message, log_time=int(t_ns))
 
-    def close(self) -> None:
-        """Stop the server and close the channels (idempotent)."""
+    def close(self, timeout_s: float = 2.0) -> None:
+        """Stop the server and close the channels (idempotent); waits up to ``timeout_s``
+        for the port to stop listening (the SDK stops its server asynchronously)."""
         if self._closed:
             return
         self._closed = True
         self._server.stop()
         for ch in self._channels.values():
             ch.close()
+        deadline = time.monotonic() + timeout_s
+        while _listening(self.host, self.port):
+            if time.monotonic() > deadline:
+                logger.warning("Foxglove server on %s:%d still listening after %.1f s",
+                               self.host, self.port, timeout_s)
+                break
+            time.sleep(0.01)
 
     def __enter__(self) -> ServerSink:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _listening(host: str, port: int) -> bool:
+    with socket.socket() as s:
+        s.settimeout(0.2)
+        return s.connect_ex((host, port)) == 0
 
 
 class Tee:
