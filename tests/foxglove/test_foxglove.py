@@ -167,3 +167,22 @@ def _umask():
     from feeler._files import _umask as u
 
     return u()
+
+
+def test_the_shipped_layout_is_current_and_names_feelers_topics():
+    from pathlib import Path
+
+    from feeler.foxglove.layout import layout_json
+
+    path = Path(__file__).resolve().parents[2] / "docs" / "foxglove" / "feeler.json"
+    assert path.read_text() == layout_json(), "regenerate: python -m feeler.foxglove.layout"
+    doc = json.loads(path.read_text())
+    panels = doc["configById"]
+    (three_d,) = [c for k, c in panels.items() if k.startswith("3D!")]
+    assert set(three_d["topics"]) <= set(TOPICS) and "/scene" in three_d["topics"]
+    (log,) = [c for k, c in panels.items() if k.startswith("RosOut!")]
+    assert log["topicToRender"] == "/log"
+    (plot,) = [c for k, c in panels.items() if k.startswith("Plot!")]
+    assert all(p["value"].startswith("/texture/probabilities.") for p in plot["paths"])
+    ids = json.dumps(doc["layout"])
+    assert all(k in ids for k in panels)  # every configured panel is in the layout tree
