@@ -15,6 +15,7 @@ from feeler.cli.common import (
     dump_json,
     progress,
 )
+from feeler.errors import ParameterError
 from feeler.experiments.clustering import ClusterConfig, run_cell
 from feeler.models import CLUSTERERS
 from feeler.synth import SYNTHETIC_SEQUENCES
@@ -94,6 +95,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def cmd_cluster(args: argparse.Namespace) -> int:
     check_window_options(args)
+    if args.labels_topic is not None:  # the clustering record reads its data by its config
+        raise ParameterError("cluster does not take --labels-topic yet; convert the bags "
+                             "first: feeler dataset convert BAGS --labels-topic TOPIC --out DIR")
     cfg = ClusterConfig(
         data=str(args.data), method=args.method, window_s=args.window_s, hop_s=args.hop_s,
         straddle=args.straddle, k=args.k, classes=tuple(args.classes) if args.classes else None,
