@@ -150,14 +150,14 @@ def test_a_folder_of_labelled_drives_trains_evaluates_and_classifies_remapped(
     data = ["--data", str(drives), "--topic", "/imu", "--labels-topic", "/terrain",
             "--window-s", "0.5"]
     ev = tmp_path / "eval.json"
-    assert main(["evaluate", *data, "--model", "svm", "--splits", "3", "--no-progress", "--jobs", "1",
-                 "--json", str(ev)]) == 0
+    assert main(["evaluate", *data, "--model", "mlp", "--splits", "3", "--no-progress",
+                 "--jobs", "1", "--json", str(ev)]) == 0
     d = json.loads(ev.read_text())
     assert d["n_runs"] == 4 and d["classes"] == ["grass", "paving"]
     assert d["n_windows"] == 4 * 24
     assert d["accuracy_mean"] > 0.9
     model = tmp_path / "imu.skops"
-    assert main(["train", *data, "--model", "svm", "--out", str(model)]) == 0
+    assert main(["train", *data, "--model", "mlp", "--out", str(model)]) == 0
     capsys.readouterr()
 
     other = _drive_bag(bag_writer, tmp_path / "other", "/imu/data", seed=9, labels=False)
@@ -172,6 +172,19 @@ def test_a_folder_of_labelled_drives_trains_evaluates_and_classifies_remapped(
     assert len(rows) == 24
     truth = [lab for s, lab in TERRAINS for _ in range(6)]
     assert np.mean([r["label"] == t for r, t in zip(rows, truth, strict=True)]) > 0.9
+
+    # the same bag replayed live, remapped the same way
+    live = ["live", "--model", str(model), "--source", f"file:{other}",
+            "--as-fast-as-possible", "--quiet", "--period-s", "0.5"]
+    capsys.readouterr()
+    assert main([*live, "--topic", "/imu/data"]) == 2
+    assert "--topic /imu/data:=/imu" in _error_line(capsys)
+    summary = tmp_path / "live.json"
+    assert main([*live, "--topic", "/imu/data:=/imu", "--json", str(summary)]) == 0
+    s = json.loads(summary.read_text())
+    # every sample of the bag reached the ring (a 12 s file replayed at once into a 10 s ring
+    # may overrun it: then the reader counts what it lost)
+    assert s["samples"] + s["dropped_samples"] == 1200 and s["classifications"] >= 1
 
 
 def test_dataset_info_and_convert_read_remapped_labelled_bags(tmp_path, bag_writer, capsys):
