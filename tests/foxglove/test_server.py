@@ -6,6 +6,7 @@ gone afterwards."""
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import signal
@@ -146,47 +147,57 @@ def test_a_port_in_use_is_refused_with_a_clear_error():
         ServerSink(70000)
 
 
+@contextlib.contextmanager
+def _live_process(argv: list[str]):
+    """``feeler live ARGV`` in its own process; killed on the way out if still running."""
+    proc = subprocess.Popen([sys.executable, "-m", "feeler.cli.main", "live", *argv],
+                            stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def _printed_port(proc, timeout_s: float = 60.0) -> int | None:
+    """The port of the ``Foxglove WebSocket: ws://127.0.0.1:PORT`` line on stderr."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        if not line and proc.poll() is not None:
+            return None
+        if line.startswith("Foxglove WebSocket: ws://127.0.0.1:"):
+            return int(line.rsplit(":", 1)[1])
+    return None
+
+
 def test_feeler_live_serves_its_run_to_a_foxglove_client(tmp_path, decode):
     """``feeler live --localize particle --foxglove 0``: the client sees the arena, the
     belief, the whiskers and the texture probabilities; SIGINT ends the run cleanly."""
     rings_before = {p.name for p in Path("/dev/shm").glob("feeler_ring_*")}
     out = tmp_path / "s.json"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "feeler.cli.main", "live", "--localize", "particle",
-         "--seconds", "60", "--foxglove", "0", "--quiet", "--json", str(out)],
-        stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    port = None
-    try:
-        deadline = time.monotonic() + 60
-        while port is None and time.monotonic() < deadline:
-            line = proc.stderr.readline()
-            if not line and proc.poll() is not None:
-                break
-            if line.startswith("Foxglove WebSocket: ws://127.0.0.1:"):
-                port = int(line.rsplit(":", 1)[1])
+    want = {"/scene", "/tf", "/pose/belief", "/whiskers", "/texture/probabilities"}
+    with _live_process(["--localize", "particle", "--seconds", "60", "--foxglove", "0",
+                        "--quiet", "--json", str(out)]) as proc:
+        port = _printed_port(proc)
         assert port is not None, "feeler live printed no Foxglove address"
-        want = {"/scene", "/tf", "/pose/belief", "/whiskers", "/texture/probabilities"}
         with _connect(port) as ws:
             channels = _advertised(ws, set(TOPICS))
             assert set(channels) == set(TOPICS)
-            subs = _subscribe(ws, {t: channels[t] for t in want})
-            got = _receive(ws, subs, want, 60.0)
-        assert set(got) == want, f"no message on {want - set(got)}"
-        belief = _decoded(channels["/pose/belief"], got["/pose/belief"][-1], decode)
-        assert belief.frame_id == "world" and np.isfinite(belief.pose.position.x)
-        p = _decoded(channels["/texture/probabilities"], got["/texture/probabilities"][-1],
-                     decode)
-        assert sum(p["probabilities"]) == pytest.approx(1.0)
-        assert set(p["classes"]) == {"vinyl", "smooth_carpet", "rough_carpet"}
-        scene = _decoded(channels["/scene"], got["/scene"][0], decode)
-        assert {e.id for e in scene.entities} >= {"terrain/vinyl", "walls", "obstacles"}
+            got = _receive(ws, _subscribe(ws, {t: channels[t] for t in want}), want, 60.0)
         proc.send_signal(signal.SIGINT)
-        rest = proc.communicate(timeout=60)[1]
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == 0, rest
+        err = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 0, err
+    assert set(got) == want, f"no message on {want - set(got)}"
+    belief = _decoded(channels["/pose/belief"], got["/pose/belief"][-1], decode)
+    assert belief.frame_id == "world" and np.isfinite(belief.pose.position.x)
+    p = _decoded(channels["/texture/probabilities"], got["/texture/probabilities"][-1], decode)
+    assert sum(p["probabilities"]) == pytest.approx(1.0)
+    assert set(p["classes"]) == {"vinyl", "smooth_carpet", "rough_carpet"}
+    scene = _decoded(channels["/scene"], got["/scene"][0], decode)
+    assert {e.id for e in scene.entities} >= {"terrain/vinyl", "walls", "obstacles"}
     assert json.loads(out.read_text())["localizations"] > 0
     assert _port_free(port)
     assert {p.name for p in Path("/dev/shm").glob("feeler_ring_*")} == rings_before

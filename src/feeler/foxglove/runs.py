@@ -17,14 +17,7 @@ from typing import Any
 import numpy as np
 
 from feeler.foxglove import messages as fm
-from feeler.foxglove.publish import (
-    publish_belief,
-    publish_event,
-    publish_poses,
-    publish_probabilities,
-    publish_scene,
-    publish_whiskers,
-)
+from feeler.foxglove import publish as pub
 from feeler.foxglove.sink import FoxgloveSink, RecorderSink
 
 __all__ = ["BELIEF_EVERY", "ContourShow", "LocalizationShow", "recording"]
@@ -70,30 +63,30 @@ class LocalizationShow:
         self.recorder, self.filter_name = recorder, filter_name
         self.steps = 0
         self._whisking = False
-        publish_scene(sink, arena.world, 0)
-        publish_event(sink, 0, f"{filter_name} filter on a {arena.size_m:g} m arena of "
+        pub.publish_scene(sink, arena.world, 0)
+        pub.publish_event(sink, 0, f"{filter_name} filter on a {arena.size_m:g} m arena of "
                       f"{', '.join(arena.world.terrain.legend)}")
 
     def __call__(self, k: int, episode: Any, filt: Any) -> None:
         t_ns = int(round(float(episode.times_s[k]) * 1e9))
         truth = episode.truth[k + 1]
         mean, cov = filt.estimate()
-        publish_poses(self.sink, t_ns, truth=truth, belief=mean)
+        pub.publish_poses(self.sink, t_ns, truth=truth, belief=mean)
         obs = episode.observations[k]
         ll = np.asarray(obs.texture_loglik, dtype=float)
         floor = [obs.textures[int(np.argmax(r))] if np.isfinite(r).all() else "—" for r in ll]
-        publish_whiskers(self.sink, t_ns, self.layout, distance_m=obs.distance_m,
+        pub.publish_whiskers(self.sink, t_ns, self.layout, distance_m=obs.distance_m,
                          floor_textures=floor, terrain=self.arena.world.terrain)
         if len(ll) and np.isfinite(ll[0]).all():
-            publish_probabilities(self.sink, t_ns, obs.textures, ll[0])
+            pub.publish_probabilities(self.sink, t_ns, obs.textures, ll[0])
         if k % BELIEF_EVERY == 0:
-            publish_belief(self.sink, t_ns, filt)
+            pub.publish_belief(self.sink, t_ns, filt)
         whisking = bool(episode.whisking[k])
         if whisking and not self._whisking:
-            publish_event(self.sink, t_ns, "body whisk: odometry held back, texture off")
+            pub.publish_event(self.sink, t_ns, "body whisk: odometry held back, texture off")
         self._whisking = whisking
         if k == episode.kidnap_step:
-            publish_event(self.sink, t_ns, "kidnapped: the robot is moved", level="warning")
+            pub.publish_event(self.sink, t_ns, "kidnapped: the robot is moved", level="warning")
         if self.recorder is not None:
             self.recorder.write("/pose", {"filter": self.filter_name,
                                           "mean": [float(v) for v in mean],
@@ -130,24 +123,24 @@ class ContourShow:
         self._state: str | None = None
         self._decision_t: float | None = None
         self.steps = 0
-        publish_scene(sink, world, 0)
+        pub.publish_scene(sink, world, 0)
 
     def __call__(self, t_s: float, pose: np.ndarray, decision: Any, state: str) -> None:
         t_ns = int(round(t_s * 1e9))
         if state != self._state:
-            publish_event(self.sink, t_ns, f"follower: {state}")
+            pub.publish_event(self.sink, t_ns, f"follower: {state}")
             self._state = state
         if decision is not None and decision.time_s != self._decision_t:
             self._decision_t = decision.time_s
             for name, p, lab in zip(self.sensors, decision.p_track, decision.labels,
                                     strict=True):
-                publish_probabilities(self.sink, t_ns, [self.track_class, "other"],
+                pub.publish_probabilities(self.sink, t_ns, [self.track_class, "other"],
                                       probabilities=[float(p), 1.0 - float(p)], sensor=name,
                                       label=lab)
         if t_s + 1e-9 < self._next:
             return
         self._next = t_s + self.every_s
-        publish_poses(self.sink, t_ns, truth=pose)
+        pub.publish_poses(self.sink, t_ns, truth=pose)
         on = {} if decision is None else dict(zip(self.sensors, decision.on_track, strict=True))
         self.sink.log("/whiskers", fm.sensors_scene(t_ns, self.mounts, on), t_ns)
         self.steps += 1
