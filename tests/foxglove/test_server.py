@@ -80,6 +80,25 @@ def _decoded(channel: dict, payload: bytes, decode):
     return decode(channel["schemaName"], payload)
 
 
+def _rings() -> set[str]:
+    return {p.name for p in Path("/dev/shm").glob("feeler_ring_*")}
+
+
+def _orphan_rings(before: set[str]) -> set[str]:
+    """Ring segments made since ``before`` whose creator (``feeler_ring_<pid>_...``) is gone:
+    left behind. Rings of processes still running (others' on a shared machine) are not."""
+    def alive(name: str) -> bool:
+        try:
+            os.kill(int(name.split("_")[2]), 0)
+        except ProcessLookupError:
+            return False
+        except (PermissionError, ValueError, IndexError):
+            return True
+        return True
+
+    return {n for n in _rings() - before if not alive(n)}
+
+
 def _port_free(port: int) -> bool:
     with socket.socket() as s:
         return s.connect_ex(("127.0.0.1", port)) != 0
@@ -176,7 +195,7 @@ def _printed_port(proc, timeout_s: float = 60.0) -> int | None:
 def test_feeler_live_serves_its_run_to_a_foxglove_client(tmp_path, decode):
     """``feeler live --localize particle --foxglove 0``: the client sees the arena, the
     belief, the whiskers and the texture probabilities; SIGINT ends the run cleanly."""
-    rings_before = {p.name for p in Path("/dev/shm").glob("feeler_ring_*")}
+    rings_before = _rings()
     out = tmp_path / "s.json"
     want = {"/scene", "/tf", "/pose/belief", "/whiskers", "/texture/probabilities"}
     with _live_process(["--localize", "particle", "--seconds", "60", "--foxglove", "0",
@@ -200,4 +219,4 @@ def test_feeler_live_serves_its_run_to_a_foxglove_client(tmp_path, decode):
     assert {e.id for e in scene.entities} >= {"terrain/vinyl", "walls", "obstacles"}
     assert json.loads(out.read_text())["localizations"] > 0
     assert _port_free(port)
-    assert {p.name for p in Path("/dev/shm").glob("feeler_ring_*")} == rings_before
+    assert not _orphan_rings(rings_before)
