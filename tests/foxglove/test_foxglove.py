@@ -115,7 +115,8 @@ SMALL_LOC = ["sim", "localize", "--runs", "1", "--seconds", "6", "--cell-m", "0.
 
 
 @pytest.mark.parametrize(("flt", "cloud"), [("particle", "/belief/particles"),
-                                            ("grid", "/belief/grid")])
+                                            ("grid", "/belief/grid"),
+                                            ("foveal", "/belief/particles")])
 def test_sim_localize_record_is_a_foxglove_file(tmp_path, flt, cloud, decode):
     out, rec = tmp_path / "loc.json", tmp_path / "run.mcap"
     assert main([*SMALL_LOC, "--filter", flt, "--json", str(out), "--record", str(rec)]) == 0
@@ -140,6 +141,28 @@ def test_sim_localize_record_is_a_foxglove_file(tmp_path, flt, cloud, decode):
     assert all(0 <= p.pose.position.x <= arena.size_m for p in truth)
     probs = [json.loads(m.data) for _, c, m in msgs if c.topic == "/texture/probabilities"]
     assert probs and all(sum(p["probabilities"]) == pytest.approx(1.0) for p in probs)
+    if flt == "foveal":  # the fovea's heaviest cell is where the filter put its mode
+        beliefs = {m.log_time: decode(s.name, m.data).pose.position
+                   for s, c, m in msgs if c.topic == "/pose/belief"}
+        clouds = [(m.log_time, decode(s.name, m.data)) for s, c, m in msgs if c.topic == cloud]
+        assert clouds
+        for t, pc in clouds:
+            pts = np.frombuffer(pc.data, "<f4").reshape(-1, 5)
+            top = pts[np.argmax(pts[:, 4])]
+            assert math.hypot(top[0] - beliefs[t].x, top[1] - beliefs[t].y) < 0.03  # a cell
+
+
+def test_the_fovea_cloud_puts_each_cell_at_the_prior_mode_plus_its_offset():
+    from feeler.foxglove.publish import fovea_cloud
+
+    us, vs = np.array([-0.1, 0.0, 0.1]), np.array([-0.05, 0.0, 0.05])
+    lp = np.full((3, 3, 3), -np.inf)
+    lp[2, 0, 1] = 0.0  # all mass at u = 0.1, v = -0.05
+    pts, w = fovea_cloud((1.0, 2.0, math.pi / 2), us, vs, lp)
+    i = int(np.argmax(w))
+    assert w[i] == 1.0 and w.sum() == 1.0
+    # heading π/2: u points along +y, v along -x
+    np.testing.assert_allclose(pts[i], [1.05, 2.1, math.pi / 2], atol=1e-12)
 
 
 def test_sim_contour_record_shows_the_track_the_robot_and_its_sensors(tmp_path, decode):

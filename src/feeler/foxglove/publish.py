@@ -16,8 +16,8 @@ import numpy as np
 from feeler.foxglove import messages as fm
 from feeler.foxglove.sink import FoxgloveSink
 
-__all__ = ["publish_belief", "publish_event", "publish_poses", "publish_probabilities",
-           "publish_scene", "publish_whiskers", "softmax"]
+__all__ = ["fovea_cloud", "publish_belief", "publish_event", "publish_fovea", "publish_poses",
+           "publish_probabilities", "publish_scene", "publish_whiskers", "softmax"]
 
 
 def publish_scene(sink: FoxgloveSink, world: Any, t_ns: int = 0) -> None:
@@ -73,6 +73,37 @@ def publish_belief(sink: FoxgloveSink, t_ns: int, filt: Any) -> bool:
                                                 tables.cell_m, tables.origin_xy_m), t_ns)
         return True
     return False
+
+
+def fovea_cloud(prior_mean: Sequence[float], us: np.ndarray, vs: np.ndarray,
+                logpost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The foveal filter's grid as points: cell poses ``(n*n, 3)`` (the prior mode ⊕ (u, v),
+    heading the prior's) and their posterior weights, summed over the heading axis and
+    normalised (TAROS 2011's fovea, ``logpost`` of shape ``(n, n, n)`` over (u, v, φ))."""
+    mx, my, mt = (float(v) for v in prior_mean)
+    u, v = np.meshgrid(np.asarray(us, float), np.asarray(vs, float), indexing="ij")
+    c, s = np.cos(mt), np.sin(mt)
+    pts = np.column_stack([(mx + c * u - s * v).ravel(), (my + s * u + c * v).ravel(),
+                           np.full(u.size, mt)])
+    lp = np.asarray(logpost, dtype=float)
+    top = np.max(lp) if np.isfinite(lp).any() else 0.0
+    w = np.exp(lp - top).sum(axis=2).ravel()
+    total = w.sum()
+    return pts, (w / total if total > 0 else w)
+
+
+def publish_fovea(sink: FoxgloveSink, t_ns: int, filt: Any, prior: tuple[Any, Any]) -> bool:
+    """A foveal filter's last fovea on ``/belief/particles`` (cells as points, weighted by
+    the posterior); ``prior`` is the ``(mean, cov)`` the fovea was laid around. Returns
+    whether it was published."""
+    logpost = getattr(filt, "last_logpost_", None)
+    fovea = getattr(filt, "fovea", None)
+    if logpost is None or fovea is None:
+        return False
+    us, vs, _, _ = fovea.axes(prior[0], prior[1])
+    pts, w = fovea_cloud(prior[0], us, vs, logpost)
+    sink.log("/belief/particles", fm.belief_cloud(t_ns, pts, w), t_ns)
+    return True
 
 
 def softmax(loglik: Sequence[float]) -> np.ndarray:

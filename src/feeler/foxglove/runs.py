@@ -45,7 +45,8 @@ class LocalizationShow:
     """``on_step(k, episode, filter)`` of :func:`feeler.experiments.localization.replay_first_run`
     that publishes each step: true and believed poses, whiskers with their contacts and the
     texture each floor whisker classifies, the texture probabilities of the first floor
-    whisker, the belief (every :data:`BELIEF_EVERY` steps), whisks and the kidnapping as logs.
+    whisker, the belief (every :data:`BELIEF_EVERY` steps: particles, the grid, or the
+    foveal filter's fovea as weighted points), whisks and the kidnapping as logs.
 
     Parameters
     ----------
@@ -63,9 +64,21 @@ class LocalizationShow:
         self.recorder, self.filter_name = recorder, filter_name
         self.steps = 0
         self._whisking = False
+        self._prev: tuple[Any, Any] | None = None  # the previous step's belief
         pub.publish_scene(sink, arena.world, 0)
         pub.publish_event(sink, 0, f"{filter_name} filter on a {arena.size_m:g} m arena of "
                       f"{', '.join(arena.world.terrain.legend)}")
+
+    def _fovea(self, k: int, t_ns: int, episode: Any, filt: Any) -> None:
+        """The foveal filter's fovea, laid around the prior of step ``k`` (the previous
+        belief moved by the step's odometry); none on a step without an update."""
+        inc = np.asarray(episode.odometry[k], dtype=float)
+        if self._prev is None or not np.isfinite(inc).all() or not hasattr(filt, "fovea"):
+            return
+        from feeler.localization.motion import propagate_gaussian
+
+        prior = propagate_gaussian(self._prev[0], self._prev[1], inc, filt.motion)
+        pub.publish_fovea(self.sink, t_ns, filt, prior)
 
     def __call__(self, k: int, episode: Any, filt: Any) -> None:
         t_ns = int(round(float(episode.times_s[k]) * 1e9))
@@ -79,8 +92,9 @@ class LocalizationShow:
                          floor_textures=floor, terrain=self.arena.world.terrain)
         if len(ll) and np.isfinite(ll[0]).all():
             pub.publish_probabilities(self.sink, t_ns, obs.textures, ll[0])
-        if k % BELIEF_EVERY == 0:
-            pub.publish_belief(self.sink, t_ns, filt)
+        if k % BELIEF_EVERY == 0 and not pub.publish_belief(self.sink, t_ns, filt):
+            self._fovea(k, t_ns, episode, filt)
+        self._prev = (mean, cov)
         whisking = bool(episode.whisking[k])
         if whisking and not self._whisking:
             pub.publish_event(self.sink, t_ns, "body whisk: odometry held back, texture off")
