@@ -182,7 +182,7 @@ def _speeds(text: str | None) -> list[float] | None:
 def _info_args(args: argparse.Namespace) -> argparse.Namespace:
     return argparse.Namespace(
         data=args.path, format=args.format, channels=args.channels, rate_hz=args.rate_hz,
-        topics=args.topics, resample_hz=args.resample_hz,
+        topics=args.topics, resample_hz=args.resample_hz, labels_topic=args.labels_topic,
     )
 
 
