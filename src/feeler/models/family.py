@@ -1,48 +1,53 @@
 """``feeler``: feeler's own terrain classifier for unseen runs, any sensor and rate.
 
 Derived channels (IMU magnitudes, wheel speed and load) → the ``multiband`` features of every
-channel (log-spaced log band powers, spectral shape, robust time statistics) → the soft vote
-(mean of the class probabilities) of two classifiers with different biases:
+channel (log-spaced log band powers, spectral shape, robust time statistics) and, for windows
+of 256 samples or more (kHz contact vibration), the ``multiscale`` ones (a frame-averaged
+Welch spectrum in 24 bands, its cepstrum, its fluctuation over frames) → the guarded soft vote
+(mean of the class probabilities, :class:`~feeler.models.vote.GuardedVote`) of two
+classifiers with different biases:
 
 - ``trees``: a small gradient-boosted tree ensemble (scikit-learn's
   :class:`HistGradientBoostingClassifier`: 30 rounds of 15-leaf trees on 63-bin histograms,
-  shrinkage 0.3) on the 80 features with the largest ANOVA F, each split choosing among a random 30 % of them;
+  shrinkage 0.3, L2 penalty 0.1 on the leaf values) on the 80 features with the largest
+  ANOVA F, each split choosing among a random 30 % of them;
 - ``linear``: logistic regression (``C = 0.3``) on the 224 largest, standardised, in float32.
 
-With 28 features per channel, the selection only acts beyond 2 channels (trees) and 8
-(logistic regression): on BorealTC's IMU (8 channels with the magnitudes) and IMU + wheel (16),
-not on the rod (1) or the whisker (2).
+A member whose fit is no better than a constant on its own training windows is refitted with
+:data:`SAFER` settings or left out of the vote, with a :class:`~feeler.errors.FitWarning`.
 
-Chosen by the mean per-window accuracy, whole runs held out, over four data sets: BorealTC
-(IMU; IMU + wheel service; 1.7 s windows), the synthetic rod (4 kHz, 1 s) and the synthetic
-whisker set (2 kHz, 0.5 s); 5 splits of seed 1 select, the 5 splits of seed 2 confirm
-(``benchmarks/family_candidates.py``, results in ``benchmarks/results/family_candidates.md``).
-Mean % over the four sets, seed 1 / seed 2:
+Chosen by the mean per-window accuracy, whole runs held out, over six data sets: BorealTC
+(IMU; IMU + wheel service; 1.7 s windows), the synthetic rod (4 kHz, 1 s and 4 s), the
+synthetic whisker set (2 kHz, 0.5 s) and the 20-class stress set (the rod's ten surfaces at
+two drag speeds); 5 splits each of split seeds 11 and 12, which the reported comparison
+(``benchmarks/accuracy.py``, split seed 101) never uses (``benchmarks/family_candidates.py``,
+results in ``benchmarks/results/family_candidates.md``). Mean % over the six sets, seed 11 /
+seed 12:
 
-- boosted trees alone (the previous model): 84.5 / 87.0;
-- trees choosing among 30 % of the features per split: 85.6 / 87.8, kept (+2 % on the rod and
-  the whisker set on both seeds, BorealTC unchanged);
-- soft vote with logistic regression: 86.0 / 88.6, kept;
-- the vote with 30 rounds (shrinkage 0.3) of trees on the 80 features of largest ANOVA F and
-  the logistic regression on the 224 largest, in float32 (this model): 86.1 / 89.1 against
-  86.1 / 88.9 for the vote of 40 rounds on all features in the same benchmark version (the
-  synthetic rod's data had changed since the line above); with 40 rounds 86.1 / 89.3, trees
-  on the best 96 86.1 / 89.2, on the best 112 86.0 / 89.0, 112 with 30 rounds 85.9 / 88.8, 80
-  with the logistic regression on the best 168 86.1 / 89.2. Kept for its cost: about 3.5
-  times less classifier time on BorealTC IMU + wheel, the goal being fit + predict within a
-  tenth of MiniRocket's (``benchmarks/accuracy.py``). The logistic regression on float32
-  alone changes no accuracy by more than 0.1 %;
-- lost: trees with 20 rounds 83.8 / 86.8; logistic regression alone 82.8 / 86.5 (-4 to -5 %
-  on BorealTC); on seed 1 alone ridge 82.9, extra trees 84.0, balanced class weights,
-  40 windows per leaf or depth-3 trees 84.5 to 85.4 (within the split noise); extra features
-  (channel correlations, band coherence, band powers relative to the total, 24 bands,
-  band-power spread over sub-windows, 840 MiniRocket kernels) 84.2 to 84.9, none above the
-  trees alone;
-- not adopted: the gravity direction (mean acceleration over its norm) 86.5 / 88.9, a
-  BorealTC-only gain of the robot's attitude, a mounting and slope cue; features minus the
-  run's running mean 89.5 / 92.0, which reads the run's past windows (a smoother in disguise)
-  and needs run ids at prediction; features centred on their whole run 64.2 (a run is one
-  terrain: centring removes the class).
+- the previous model (no L2 penalty, multiband features only): 86.5 / 89.3;
+- with the L2 penalty 0.1 on the trees' leaves: 86.3 / 89.2 (1.0: 86.5 / 88.9) — no change
+  beyond the split noise on these sets, but the previous trees diverge on many uneven classes:
+  on the stability table's 50 classes of 1 to 100+ windows they fit their own training
+  windows at 74 % for one model seed of four, at 92 % on 20 classes; with the penalty every
+  configuration (2 to 50 classes, 1 to 16 channels, 170 to 4000 samples) fits at 100 %;
+- with the multiscale block (this model): 88.5 / 90.6 — +3 to +4 points on the synthetic rod
+  at 1 s and on the 20-class set, +2 on the whisker set (100 %), BorealTC unchanged (its
+  170-sample windows are below the block's 256);
+- the multiscale block with L2 1.0: 88.3 / 90.5; with the trees on the best 160 features and
+  the logistic regression on the best 448: 88.5 / 90.7, at 1.3 to 1.5 times the cost on
+  BorealTC.
+
+Earlier selections (split seeds 1 and 2, on four sets; the same ``benchmarks/accuracy.py``
+now refuses those seeds too) chose the rest of the model: the trees choosing among 30 % of
+the features per split (+2 % on the rod and the whisker set), the soft vote with the
+logistic regression (+0.5 to +1), 30 rounds at shrinkage 0.3 on the 80 features of largest
+ANOVA F and the logistic regression on the 224 largest in float32 (the same accuracy as the
+vote on all features, about 3.5 times less classifier time on BorealTC IMU + wheel). Lost
+there: logistic regression alone (-4 to -5 % on BorealTC), ridge, extra trees, balanced class
+weights, deeper or shallower trees, channel correlations, band coherence, 24 bands of one
+periodogram, 840 MiniRocket kernels (84.2 to 84.9 against 84.5 for the trees alone); not
+adopted: the gravity direction (a BorealTC-only cue of the robot's attitude) and features
+minus the run's running mean (a smoother in disguise, needing run ids at prediction).
 
 The spread between splits (4-8 % on BorealTC) exceeds most differences.
 """
