@@ -27,9 +27,11 @@ seed 12:
 - the previous model (no L2 penalty, multiband features only): 86.5 / 89.3;
 - with the L2 penalty 0.1 on the trees' leaves: 86.3 / 89.2 (1.0: 86.5 / 88.9) — no change
   beyond the split noise on these sets, but the previous trees diverge on many uneven classes:
-  on the stability table's 50 classes of 1 to 100+ windows they fit their own training
-  windows at 74 % for one model seed of four, at 92 % on 20 classes; with the penalty every
-  configuration (2 to 50 classes, 1 to 16 channels, 170 to 4000 samples) fits at 100 %;
+  on the stability table's 50 classes of 1 to 100+ windows they diverged for all four model
+  seeds and the previous vote (its diverged trees refitted with the same settings, then left
+  out) fitted its own training windows at 74 % at worst, on 20 classes at 92 %; with the
+  penalty no member diverged and every configuration (2 to 50 classes, 1 to 16 channels, 170
+  to 4000 samples) fits at 100 %;
 - with the multiscale block (this model): 88.5 / 90.6 — +3 to +4 points on the synthetic rod
   at 1 s and on the 20-class set, +2 on the whisker set (100 %), BorealTC unchanged (its
   170-sample windows are below the block's 256);
