@@ -15,7 +15,7 @@ from feeler.cli.common import (
     dump_json,
     progress,
 )
-from feeler.experiments.clustering import ClusterConfig, run_cell
+from feeler.experiments.clustering import SCALINGS, ClusterConfig, run_cell
 from feeler.models import CLUSTERERS
 from feeler.synth import SYNTHETIC_SEQUENCES
 
@@ -25,9 +25,19 @@ _JSON = """\
   --json: method, k, n_windows, accuracy (a fraction 0..1, best label permutation), ari
   (adjusted Rand index), seconds (fit and predict), data, classes, seed, side_information
   (what the method was told besides the features: [] or ["runs"]), feeler_version; with
-  --data PATH also window_s, hop_s, straddle, features, pca, n_runs, sequence ("interleaved
-  runs" or "recordings in order"); synthetic sets: synthetic (their settings); --repeats N:
+  --data PATH also window_s, hop_s, straddle, features, pca, scaling, n_runs, sequence
+  ("interleaved runs" or "recordings in order"); synthetic sets: synthetic (their settings); --repeats N:
   repeats, accuracy_std, ari_std, per_seed; method window: stat_window"""
+
+
+def _pca(text: str) -> int | str:
+    if text == "auto":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or an integer >= 0, got {text!r}")\
+            from None
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -75,7 +85,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "default: on interleaved runs the run boundaries are the terrain changes",
     )
     p.add_argument("--features", default="paper8", help="feature set of each window")
-    p.add_argument("--pca", type=int, default=2, help="principal components kept (0: none)")
+    p.add_argument(
+        "--pca", type=_pca, default="auto",
+        help="principal components kept (0: none; default auto: all features when there are "
+        "at most 8 — one channel of paper8 — else 2, the paper's)")
+    p.add_argument(
+        "--scaling", default="log", choices=SCALINGS,
+        help="compress each feature by a signed log of its median magnitude before "
+        "standardising (log, the default), or standardise the raw values (standard)")
     p.add_argument(
         "--stat-window", type=int, default=10,
         help="samples per window of the 'window' method (its statistics window)",
@@ -97,7 +114,8 @@ def cmd_cluster(args: argparse.Namespace) -> int:
     cfg = ClusterConfig(
         data=str(args.data), method=args.method, window_s=args.window_s, hop_s=args.hop_s,
         straddle=args.straddle, k=args.k, classes=tuple(args.classes) if args.classes else None,
-        features=args.features, pca=args.pca, stat_window=args.stat_window, seed=args.seed,
+        features=args.features, pca=args.pca, scaling=args.scaling,
+        stat_window=args.stat_window, seed=args.seed,
         repeats=args.repeats, give_runs=args.give_runs, data_format=args.format,
         channels=tuple(args.channels) if args.channels else None, rate_hz=args.rate_hz,
         topics=tuple(args.topics) if args.topics else None, resample_hz=args.resample_hz,

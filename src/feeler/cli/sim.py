@@ -13,6 +13,7 @@ from feeler import __version__
 from feeler.cli.common import add_command, dump_json, progress
 from feeler.cli.localize import register_localize
 from feeler.cli.rod_tables import register_rod_tables
+from feeler.cli.switching import register_switching
 from feeler.cli.transition import register_table2, register_transition
 from feeler.control import FollowerConfig, run_contour
 from feeler.errors import DataError, ParameterError
@@ -88,6 +89,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     register_transition(sims)
     register_table2(sims)
     register_rod_tables(sims)
+    register_switching(sims)
     register_localize(sims)
 
 

@@ -34,14 +34,18 @@ from feeler.evaluation import compare_methods, run_tasks
 from feeler.experiments.record import ExperimentRecord, provenance
 from feeler.features import FeatureExtractor
 from feeler.models import CLUSTERERS
+from feeler.models.scaling import SignedLogScaler
 from feeler.signals import Dataset, Recording, WindowSet, load_dataset, make_windows
 from feeler.synth import SYNTHETIC_SEQUENCES, switching_data, synth_rod_sequence
 
 __all__ = [
+    "AUTO_PCA_MAX_FEATURES",
     "ROD_PAIRS",
+    "SCALINGS",
     "ClusterConfig",
     "ClusteringTableConfig",
     "dataset_switching_data",
+    "pca_components",
     "recorded_sequence",
     "recording_switching_data",
     "rod_switching_data",
@@ -61,15 +65,61 @@ ROD_PAIRS = (
 # -- sequences ---------------------------------------------------------------------------------
 
 
-def window_pipeline_features(w: WindowSet, *, features: str = "paper8", pca: int | None = 2):
-    """Features of every window → standardise → PCA (the paper keeps 2 components)."""
-    steps = [FeatureExtractor(features, channels=list(w.channels)), StandardScaler()]
-    if pca is not None:
-        n_feat = len(FeatureExtractor(features, channels=list(w.channels)).fit(w.X[:1])
-                     .get_feature_names_out())
-        if pca > n_feat:
-            raise ParameterError(f"pca must be <= {n_feat} (the {features} features), got {pca}")
-        steps.append(PCA(pca, random_state=0))
+#: How window features are scaled before PCA: ``log`` compresses each feature by a signed log
+#: in units of its median magnitude first (:class:`~feeler.models.scaling.SignedLogScaler`),
+#: ``standard`` standardises the raw values.
+SCALINGS = ("log", "standard")
+
+
+#: ``pca="auto"`` keeps every feature up to this many, else the paper's 2 components: a
+#: full-covariance Gaussian in ``d`` dimensions has ``d (d + 3) / 2`` parameters (44 at 8, 1224
+#: at the 48 features of six IMU channels).
+AUTO_PCA_MAX_FEATURES = 8
+
+
+def pca_components(pca: int | str | None, n_features: int) -> int | None:
+    """Principal components to keep: ``None`` (all features) or a count.
+
+    ``pca`` is a count, ``None`` or ``0`` (keep the features), or ``"auto"``: all features
+    when there are at most :data:`AUTO_PCA_MAX_FEATURES`, else 2.
+
+    >>> pca_components("auto", 8), pca_components("auto", 48), pca_components(0, 8)
+    (None, 2, None)
+    """
+    if pca == "auto":
+        return None if n_features <= AUTO_PCA_MAX_FEATURES else 2
+    if pca is None or pca == 0:
+        return None
+    if isinstance(pca, bool) or not isinstance(pca, int | np.integer) or pca < 0:
+        raise ParameterError(f"pca must be 'auto' or an integer >= 0, got {pca!r}")
+    if pca > n_features:
+        raise ParameterError(f"pca must be <= {n_features} (the features), got {pca}")
+    return int(pca)
+
+
+def window_pipeline_features(w: WindowSet, *, features: str = "paper8",
+                             pca: int | str | None = 2, scaling: str = "log"):
+    """Features of every window → [signed log] → standardise → PCA (the paper keeps 2).
+
+    ``scaling="log"`` (the default) compresses the heavy tails of the moments first: raw, a
+    few windows over joints or impacts set each feature's scale and PCA keeps their directions
+    instead of the terrains' (on the rod's computer room / carpet at 0.25 s windows, a
+    supervised Gaussian classifier reaches 0.61 on the two components of the raw features).
+    ``pca``: as :func:`pca_components`.
+    """
+    check_choice("scaling", scaling, SCALINGS)
+    steps = [FeatureExtractor(features, channels=list(w.channels))]
+    if scaling == "log":
+        steps.append(SignedLogScaler())
+    steps.append(StandardScaler())
+    n_feat = len(FeatureExtractor(features, channels=list(w.channels)).fit(w.X[:1])
+                 .get_feature_names_out())
+    try:
+        n_comp = pca_components(pca, n_feat)
+    except ParameterError as exc:
+        raise ParameterError(f"{exc} ({features} features)") from None
+    if n_comp is not None:
+        steps.append(PCA(n_comp, random_state=0))
     return make_pipeline(*steps).fit_transform(w.X)
 
 
@@ -80,6 +130,7 @@ def recording_switching_data(
     window_s: float,
     features: str = "paper8",
     pca: int | None = 2,
+    scaling: str = "log",
 ):
     """One labelled drive over several surfaces as a sequence of windows.
 
@@ -92,7 +143,7 @@ def recording_switching_data(
     extra = sorted(set(w.y.tolist()) - set(classes))
     if extra:
         raise DataError(f"{rec.source}: labels {extra} are not in classes {classes}")
-    X = window_pipeline_features(w, features=features, pca=pca)
+    X = window_pipeline_features(w, features=features, pca=pca, scaling=scaling)
     z = np.array([classes.index(c) for c in w.y])
     return X, z, w.groups
 
@@ -105,6 +156,7 @@ def dataset_switching_data(
     hop_s: float | None = None,
     features: str = "paper8",
     pca: int | None = 2,
+    scaling: str = "log",
 ):
     """Runs of a recorded dataset (e.g. BorealTC), interleaved into one sequence.
 
@@ -127,7 +179,7 @@ def dataset_switching_data(
     w = make_windows(order, window_s=window_s, hop_s=hop_s)
     idx = np.lexsort((w.start_s, _first_seen(w.groups)))
     w = w.subset(idx)
-    X = window_pipeline_features(w, features=features, pca=pca)
+    X = window_pipeline_features(w, features=features, pca=pca, scaling=scaling)
     z = np.array([classes.index(c) for c in w.y])
     return X, z, w.groups
 
@@ -147,6 +199,7 @@ def recorded_sequence(
     straddle: str = "majority",
     features: str = "paper8",
     pca: int | None = 2,
+    scaling: str = "log",
 ):
     """Recordings whose terrain changes inside a run, in order, as a sequence of windows.
 
@@ -165,7 +218,7 @@ def recorded_sequence(
         raise DataError(f"{where}: {keep.size} window(s) of {window_s:g} s of the classes "
                         f"{classes}")
     w = w.subset(keep)
-    X = window_pipeline_features(w, features=features, pca=pca)
+    X = window_pipeline_features(w, features=features, pca=pca, scaling=scaling)
     z = np.array([classes.index(c) for c in w.y])
     return X, z, w.groups
 
@@ -226,7 +279,11 @@ class ClusterConfig:
     classes : tuple of str, optional
         Classes whose runs are interleaved (default: all).
     features : str
-        Feature set of each window; ``pca`` components kept (0: none).
+        Feature set of each window; ``pca`` components kept (0: none; ``auto``: all features
+        up to :data:`AUTO_PCA_MAX_FEATURES`, else 2 — see :func:`pca_components`).
+    scaling : {"log", "standard"}
+        Signed-log compression of the features before standardising, or none
+        (:func:`window_pipeline_features`).
     stat_window : int
         Samples per window of the ``window`` method.
     seed, repeats : int
@@ -248,7 +305,8 @@ class ClusterConfig:
     k: int | None = None
     classes: tuple[str, ...] | None = None
     features: str = "paper8"
-    pca: int = 2
+    pca: int | str = "auto"
+    scaling: str = "log"
     stat_window: int = 10
     seed: int = 0
     repeats: int = 1
@@ -263,7 +321,9 @@ class ClusterConfig:
         CLUSTERERS.get(self.method)  # unknown name: ParameterError listing the valid ones
         check_int("repeats", self.repeats, low=1)
         check_int("seed", self.seed, low=0)
-        check_int("pca", self.pca, low=0)
+        if self.pca != "auto":
+            check_int("pca", self.pca, low=0)
+        check_choice("scaling", self.scaling, SCALINGS)
         check_int("stat_window", self.stat_window, low=2)
         if self.k is not None:
             check_int("k", self.k, low=1)
@@ -301,15 +361,15 @@ def _cell_sequence(cfg: ClusterConfig, seed: int, ds: Dataset | None, info: dict
             f"sub-folder per terrain, or label sidecars), found {what}"
         )
     pca = cfg.pca or None
+    extra = {"features": cfg.features, "pca": pca, "scaling": cfg.scaling}
     if all(r.label is not None for r in ds):  # one terrain per run: interleave the runs
         X, z, groups = dataset_switching_data(
-            ds, classes=classes, window_s=cfg.window_s, hop_s=cfg.hop_s,
-            features=cfg.features, pca=pca)
+            ds, classes=classes, window_s=cfg.window_s, hop_s=cfg.hop_s, **extra)
         info["sequence"] = "interleaved runs"
     else:  # terrain changes inside runs (label sidecars): the recordings in order
         X, z, groups = recorded_sequence(
             ds, classes=classes, window_s=cfg.window_s, hop_s=cfg.hop_s,
-            straddle=cfg.straddle, features=cfg.features, pca=pca)
+            straddle=cfg.straddle, **extra)
         info["sequence"] = "recordings in order"
     return X, z, groups, classes
 
@@ -356,7 +416,7 @@ def run_cell(config: ClusterConfig, *, command: str | None = None,
         numbers["synthetic"] = dict(SYNTHETIC_SEQUENCES[cfg.data])
     else:
         numbers.update(window_s=cfg.window_s, hop_s=cfg.hop_s, straddle=cfg.straddle,
-                       features=cfg.features, pca=cfg.pca or None,
+                       features=cfg.features, pca=cfg.pca or None, scaling=cfg.scaling,
                        n_runs=len(set(np.asarray(groups).tolist())), **info)
     if cfg.repeats > 1:
         numbers.update(

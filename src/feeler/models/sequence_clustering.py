@@ -12,8 +12,9 @@ plain arrays and scikit-learn objects):
 :class:`WindowlessHMM`
     feeler's combination: the windowless method finds the states the sequence stays in; a
     Gaussian HMM started at them (each class's mean and covariance, a sticky transition matrix
-    with the labels' switch rate) is refined by Baum–Welch and decodes each sample with its
-    neighbours (Viterbi).
+    with the labels' switch rate) learns its transitions — and, where the windowless objective
+    says the result still stays in its states, its Gaussians — by Baum–Welch and decodes each
+    sample with its neighbours (Viterbi).
 :class:`WindowClustering`
     The window-based method as we read the journal version: cut each run into consecutive
     non-overlapping windows of ``window`` samples, describe every window by the mean and the
@@ -33,12 +34,13 @@ from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from feeler._validation import check_int, check_real
+from feeler._validation import check_choice, check_int, check_real
 from feeler.errors import DataError
-from feeler.models.windowless import WindowlessClustering
+from feeler.models.windowless import WindowlessClustering, windowless_objective
 
 __all__ = [
     "HMM_DEFAULTS",
+    "REFINEMENTS",
     "GaussianHMMClustering",
     "WindowClustering",
     "WindowlessHMM",
@@ -249,9 +251,11 @@ class GaussianHMMClustering(_HMMBase):
         return self._keep(best[1], X, lengths)
 
 
-def _sticky_hmm_from_labels(X, labels, k, lengths, seed, params):
+def _sticky_hmm_from_labels(X, labels, k, lengths, seed, params, learn="stmc"):
     """A Gaussian HMM started at the classes of ``labels``: their means and covariances, a
-    sticky transition matrix with the labels' switch rate, then Baum–Welch."""
+    sticky transition matrix with the labels' switch rate, then Baum–Welch of the parameters
+    ``learn`` names (hmmlearn's letters: ``s`` start, ``t`` transitions, ``m`` means, ``c``
+    covariances)."""
     from hmmlearn.hmm import GaussianHMM
 
     d = X.shape[1]
@@ -267,7 +271,8 @@ def _sticky_hmm_from_labels(X, labels, k, lengths, seed, params):
     pairs[cuts - 1] = False  # no switch counted across runs
     eps = float(np.clip(np.mean(labels[1:][pairs] != labels[:-1][pairs]) if pairs.any() else 0.1,
                         1e-3, 0.5))
-    hmm = GaussianHMM(k, covariance_type="full", init_params="", random_state=seed, **params)
+    hmm = GaussianHMM(k, covariance_type="full", init_params="", params=learn, random_state=seed,
+                      **params)
     hmm.startprob_ = np.full(k, 1.0 / k)
     hmm.transmat_ = np.full((k, k), eps / max(k - 1, 1))
     np.fill_diagonal(hmm.transmat_, 1.0 - eps if k > 1 else 1.0)
@@ -276,12 +281,34 @@ def _sticky_hmm_from_labels(X, labels, k, lengths, seed, params):
     return hmm
 
 
+#: The refinements of :class:`WindowlessHMM` (its ``refine``).
+REFINEMENTS = ("select", "transitions", "full")
+#: What each refinement lets Baum–Welch change (hmmlearn's parameter letters).
+_LEARN = {"transitions": "st", "full": "stmc"}
+
+
 class WindowlessHMM(_HMMBase):
     """A Gaussian HMM started at the windowless states, refined by Baum–Welch (feeler's own).
+
+    The windowless fit finds the states the sequence stays in; the HMM adds what a pointwise
+    classifier lacks, the neighbours: a sticky transition matrix and Viterbi decoding. Left
+    free, Baum–Welch moves the Gaussians to the likelihood optimum — where the likelihood and
+    the terrains disagree (a heavy-tailed feature, a textured terrain) it ends where an HMM
+    ends from its own start and the windowless split is lost. ``refine`` says what it may
+    change.
 
     Parameters
     ----------
     n_components : int, default=2
+    refine : {"select", "transitions", "full"}, default="select"
+        ``transitions``: keep the emissions — each state's Gaussian is the mean and covariance
+        of the samples the windowless fit gave it — and learn only the start and transition
+        probabilities, then decode (Viterbi): the windowless split, smoothed in time.
+        ``full``: Baum–Welch of every parameter from that start. ``select``: both, and keep the
+        one whose smoothed posteriors (forward–backward) have the lower windowless objective
+        (:func:`~feeler.models.windowless_objective`): the free refinement is kept only where
+        its states are ones the sequence stays in (a Gaussian HMM's own data), the windowless
+        emissions where Baum–Welch wanders to a likelihood optimum that switches more.
     n_restarts, block : int
         Passed to :class:`~feeler.models.WindowlessClustering` (its restarts and temporal
         start).
@@ -293,15 +320,21 @@ class WindowlessHMM(_HMMBase):
     ----------
     windowless_labels_ : ndarray of int
         The windowless partition the HMM started from.
+    refinement_ : str
+        What the kept model learnt: ``transitions`` or ``full`` (``select`` keeps one of them).
+    candidate_labels_, candidate_objectives_ : dict
+        Viterbi states and windowless objective of each model fitted (``refine="select"``:
+        both), by refinement.
     startprob_, transmat_, means_, covars_, labels_, log_likelihood_
         As :class:`GaussianHMMClustering`. Where Baum–Welch fails the windowless start is kept
         (``refined_`` False).
     """
 
-    def __init__(self, n_components: int = 2, *, n_restarts: int = 5, block: int = 10,
-                 n_iter: int = 100, tol: float = 1e-3, min_covar: float = 1e-3,
-                 random_state=None) -> None:
+    def __init__(self, n_components: int = 2, *, refine: str = "select",
+                 n_restarts: int = 5, block: int = 10, n_iter: int = 100, tol: float = 1e-3,
+                 min_covar: float = 1e-3, random_state=None) -> None:
         self.n_components = n_components
+        self.refine = refine
         self.n_restarts = n_restarts
         self.block = block
         self.n_iter = n_iter
@@ -310,36 +343,57 @@ class WindowlessHMM(_HMMBase):
         self.random_state = random_state
 
     def fit(self, X, y=None, groups=None) -> WindowlessHMM:
-        from hmmlearn.hmm import GaussianHMM
-
         k = check_int("n_components", self.n_components, low=1)
+        refine = check_choice("refine", self.refine, REFINEMENTS)
         params = self._params()
         X, lengths = self._check(X, groups, reset=True)
         wl = WindowlessClustering(k, n_restarts=self.n_restarts, block=self.block,
                                   random_state=self.random_state)
         labels = wl.fit_predict(X, groups=groups)
         self.windowless_labels_ = labels
-        try:
-            hmm = _sticky_hmm_from_labels(X, labels, k, lengths, _int_seed(self.random_state),
-                                          params)
-            if not _proper(hmm):
-                raise ValueError("a state's covariance collapsed")
-            self.refined_ = True
-        except (ValueError, np.linalg.LinAlgError) as exc:
-            logger.warning("windowless-hmm: Baum-Welch failed (%s); keeping the windowless "
-                           "states", exc)
-            hmm = GaussianHMM(k, covariance_type="full", init_params="", params="")
-            hmm.startprob_ = np.full(k, 1.0 / k)
-            hmm.transmat_ = np.full((k, k), 1.0 / k)
-            hmm.means_ = np.array([X[labels == c].mean(0) if (labels == c).any()
-                                   else X.mean(0) for c in range(k)])
-            hmm.covars_ = np.stack([np.cov(X, rowvar=False).reshape(X.shape[1], X.shape[1])
-                                    + 1e-6 * np.eye(X.shape[1])] * k)
-            self.refined_ = False
-            self._keep(hmm, X, lengths)
-            self.labels_ = labels
-            return self
-        return self._keep(hmm, X, lengths)
+        seed = _int_seed(self.random_state)
+        kinds = ["transitions", "full"] if refine == "select" else [refine]
+        fitted = {}
+        for kind in kinds:
+            try:
+                hmm = _sticky_hmm_from_labels(X, labels, k, lengths, seed, params,
+                                              learn=_LEARN[kind])
+                if not _proper(hmm):
+                    raise ValueError("a state's covariance collapsed")
+                fitted[kind] = hmm
+            except (ValueError, np.linalg.LinAlgError) as exc:
+                logger.warning("windowless-hmm: Baum-Welch (%s) failed (%s)", kind, exc)
+        if not fitted:
+            return self._keep_start(X, labels, k, lengths)
+        self.candidate_labels_ = {kind: np.asarray(h.predict(X, lengths), dtype=int)
+                                  for kind, h in fitted.items()}
+        # the windowless objective of each model's smoothed posteriors: lower where the
+        # decoded states are ones the sequence stays in
+        self.candidate_objectives_ = {
+            kind: windowless_objective(h.predict_proba(X, lengths), groups)
+            for kind, h in fitted.items()}
+        kind = min(self.candidate_objectives_, key=self.candidate_objectives_.get)
+        logger.debug("windowless-hmm: J %s, keeping %s", self.candidate_objectives_, kind)
+        self.refinement_, self.refined_ = kind, True
+        return self._keep(fitted[kind], X, lengths)
+
+    def _keep_start(self, X, labels, k, lengths):
+        """The windowless states as an HMM that does not smooth (Baum–Welch failed)."""
+        from hmmlearn.hmm import GaussianHMM
+
+        logger.warning("windowless-hmm: keeping the windowless states")
+        d = X.shape[1]
+        hmm = GaussianHMM(k, covariance_type="full", init_params="", params="")
+        hmm.startprob_ = np.full(k, 1.0 / k)
+        hmm.transmat_ = np.full((k, k), 1.0 / k)
+        hmm.means_ = np.array([X[labels == c].mean(0) if (labels == c).any() else X.mean(0)
+                               for c in range(k)])
+        hmm.covars_ = np.stack([np.cov(X, rowvar=False).reshape(d, d) + 1e-6 * np.eye(d)] * k)
+        self.refinement_, self.refined_ = "none", False
+        self.candidate_labels_, self.candidate_objectives_ = {}, {}
+        self._keep(hmm, X, lengths)
+        self.labels_ = labels
+        return self
 
 
 class WindowClustering(ClusterMixin, BaseEstimator):

@@ -13,10 +13,16 @@ The optimiser is L-BFGS-B (:func:`scipy.optimize.minimize`) with an analytic gra
 ``n_restarts`` starting mixtures; the lowest penalised ``J`` wins. The starts take turns: a
 *temporal* start (cut each run into blocks of ``block`` samples, k-means on the block means,
 each Gaussian the moments of its blocks' samples — it starts near the states the sequence
-stays in) and EM fits (sklearn :class:`~sklearn.mixture.GaussianMixture`, k-means++ or
-random-from-data initialisation). EM alone starts every restart at the likelihood optimum,
-which is the wrong basin exactly when the method matters: a terrain whose samples come in two
-kinds (with or without a crack impact) makes EM split the terrain, not the terrains.
+stays in), a *slow* start (k-means on the projection of the samples onto their ``k − 1``
+slowest directions — slow feature analysis, the linear counterpart of ``J``: the directions
+``w`` of least ``var(Δx·w) / var(x·w)``), and EM fits (sklearn
+:class:`~sklearn.mixture.GaussianMixture`, k-means++ or random-from-data initialisation). EM
+alone starts every restart at the likelihood optimum, which is the wrong basin exactly when
+the method matters: a terrain whose samples come in two kinds (with or without a crack
+impact) makes EM split the terrain, not the terrains. With many features the block means
+cluster along whichever feature varies most from block to block, which need not be the
+terrain (eight rod features, 0.5 s windows: the temporal start and EM land in basins of twice
+the true partition's ``J``); the slow directions are the ones ``J`` rewards.
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from scipy.linalg import solve_triangular
+from scipy.linalg import eigh, solve_triangular
 from scipy.optimize import minimize
 from sklearn.base import BaseEstimator, ClusterMixin
 from sklearn.cluster import KMeans
@@ -211,6 +217,32 @@ def _block_start(Z, mask, k, block, seed, reg):
     means = np.stack([np.bincount(ids, Z[:, j], n_blocks) for j in range(d)], axis=1)
     means /= counts[:, None]
     lab = KMeans(k, n_init=3, random_state=seed).fit_predict(means)[ids]
+    return _moments(Z, lab, k, reg)
+
+
+def _slow_start(Z, mask, k, seed, reg):
+    """The slow start: k-means on the ``k − 1`` slowest directions of the sequence.
+
+    The directions are the generalised eigenvectors of the covariance of within-run
+    differences against the covariance of the samples (smallest eigenvalues first: slow
+    feature analysis). Returns ``(means, precision Cholesky factors, weights)`` of the samples
+    grouped by k-means on the projection, or ``None`` when a group has too few samples for a
+    covariance.
+    """
+    d = Z.shape[1]
+    diff = (Z[1:] - Z[:-1])[mask]
+    cov = np.atleast_2d(np.cov(Z, rowvar=False, bias=True)) + reg * np.eye(d)
+    cov_diff = diff.T @ diff / max(len(diff), 1) + reg * np.eye(d)
+    _, vecs = eigh(cov_diff, cov)
+    Y = Z @ vecs[:, : max(k - 1, 1)]
+    lab = KMeans(k, n_init=3, random_state=seed).fit_predict(Y)
+    return _moments(Z, lab, k, reg)
+
+
+def _moments(Z, lab, k, reg):
+    """Means, precision Cholesky factors and weights of the samples of each label, or
+    ``None`` when a label has ``<= n_features`` samples."""
+    n, d = Z.shape
     mu, U, w = np.empty((k, d)), np.empty((k, d, d)), np.empty(k)
     for c in range(k):
         Zc = Z[lab == c]
@@ -263,13 +295,18 @@ class _WindowlessBase(ClusterMixin, BaseEstimator):
 
     def _starts(self, Z, mask, k, rs, reg=1e-6):
         """One starting mixture ``(kind, means, precision Cholesky factors, weights)`` per
-        restart: the temporal start on restarts 0, 3, 6, … (when ``block``), EM otherwise."""
+        restart: with ``block``, the temporal start on restarts 0, 6, 12, …, the slow start on
+        restarts 3, 9, 15, …; EM otherwise."""
         seeds = rs.randint(np.iinfo(np.int32).max, size=self.n_restarts)
         for r, seed in enumerate(seeds):
-            start = _block_start(Z, mask, k, int(self.block), int(seed), reg) if (
-                self.block and r % 3 == 0) else None
+            kind = ("temporal", "slow")[(r // 3) % 2] if self.block and r % 3 == 0 else None
+            start = None
+            if kind == "temporal":
+                start = _block_start(Z, mask, k, int(self.block), int(seed), reg)
+            elif kind == "slow":
+                start = _slow_start(Z, mask, k, int(seed), reg)
             if start is not None:
-                yield "temporal", *start
+                yield kind, *start
                 continue
             kind = ("k-means++", "random_from_data")[r % 2]
             gm = GaussianMixture(
@@ -321,8 +358,8 @@ class WindowlessClustering(_WindowlessBase):
         Floor of the variances, in standardised units: the log-diagonal of every precision
         Cholesky factor is bounded by ``log(1 / sqrt(reg_covar))``.
     block : int, default=10
-        Samples per block of the temporal start (restarts 0, 3, 6, …; see the module
-        docstring); ``0`` leaves only EM starts.
+        Samples per block of the temporal start (restarts 0, 6, 12, …; the slow start takes
+        restarts 3, 9, 15, …; see the module docstring); ``0`` leaves only EM starts.
     min_weight : float, default=0.05
         Degeneracy guard, in ``[0, 1/k)``. Mixing weights are ``min_weight + (1 − k min_weight)
         softmax(a)`` (so ``weights_ >= min_weight`` by construction), and a mean posterior mass

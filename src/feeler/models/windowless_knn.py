@@ -53,13 +53,14 @@ class WindowlessKNN(_WindowlessBase):
     n_neighbors : int, default=8
         Prototypes averaged for each sample (at most ``n_prototypes``).
     n_restarts : int, default=5
-        Starts, taking turns as in :class:`~feeler.models.WindowlessClustering` (temporal,
+        Starts, taking turns as in :class:`~feeler.models.WindowlessClustering` (temporal, slow,
         then EM): each gives the prototypes initial memberships; the lowest penalised ``J``
         wins.
     max_iter : int, default=200
         L-BFGS-B iterations per restart.
     block : int, default=10
-        Samples per block of the temporal start; ``0`` leaves only EM starts.
+        Samples per block of the temporal start (the slow start alternates with it);
+        ``0`` leaves only EM starts.
     min_weight : float, default=0.05
         Degeneracy guard in ``[0, 1/k)`` (mean posterior mass below it is penalised).
     random_state : int, RandomState or None

@@ -59,7 +59,7 @@ class WindowlessLinear(_WindowlessBase):
         Number of classes ``k``. ``k = 1`` is accepted for completeness: one class, zero
         weights, ``J = 0``.
     n_restarts : int, default=5
-        Starts (temporal, then EM, taking turns as in
+        Starts (temporal, slow, then EM, taking turns as in
         :class:`~feeler.models.WindowlessClustering`); the lowest penalised ``J`` is kept.
         Each start is the linear discriminant of its Gaussians (pooled covariance).
     max_iter : int, default=200
@@ -68,7 +68,8 @@ class WindowlessLinear(_WindowlessBase):
         Ridge penalty ``alpha · n · ||W||²`` (standardised units): without it ``J`` can keep
         falling as the posteriors sharpen, and the weights grow without end.
     block : int, default=10
-        Samples per block of the temporal start; ``0`` leaves only EM starts.
+        Samples per block of the temporal start (the slow start alternates with it);
+        ``0`` leaves only EM starts.
     min_weight : float, default=0.05
         Degeneracy guard in ``[0, 1/k)``: a mean posterior mass below it is penalised as in
         :class:`~feeler.models.WindowlessClustering`.

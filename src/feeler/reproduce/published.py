@@ -125,6 +125,9 @@ PUBLISHED: tuple[Published, ...] = (
                  f"docs/results/table2/windowless_{name}.json"), "table2_ablation", minutes=1.5)
       for name, flags in (("no_refit", ("--no-refit",)),
                           ("fresh_no_refit", ("--return-path", "fresh", "--no-refit")))),
+    Published("docs/results/switching/switching.json",
+              ("sim", "switching", "--no-progress", "--json",
+               "docs/results/switching/switching.json"), "switching", minutes=15.0),
     Published("docs/results/table1/table1.json",
               ("sim", "table1", "--seeds", "0-4", "--seconds-per-class", "160", "--splits", "5",
                "--no-progress", "--json", "docs/results/table1/table1.json"),

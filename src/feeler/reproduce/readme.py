@@ -341,6 +341,52 @@ def accuracy(root: Path) -> str:
     return "\n".join(lines)
 
 
+_SWITCHING_LABELS = {
+    "windowless": "windowless",
+    "windowless-hmm": "windowless-hmm",
+    "windowless-hmm:transitions": "w-hmm, transitions only",
+    "windowless-hmm:full": "w-hmm, full Baum–Welch",
+    "gmm": "EM-GMM",
+    "hmm": "Gaussian HMM",
+    "window": "window-based",
+}
+
+
+def switching(root: Path) -> str:
+    """The switching benchmark: every pair of the rod's surfaces, each method and the ceiling."""
+    d = _load(root, "docs/results/switching/switching.json")
+    if d is None:
+        return "(no record: run `make results`)"
+    vs = d["variants"]
+    rec = d["recommended"]
+    lines = ["| pair | supervised ceiling | " + " | ".join(
+        _SWITCHING_LABELS.get(v, v) for v in vs) + " |", "|---|---:|" + "---:|" * len(vs)]
+    for p in d["pairs"]:
+        acc = [p["accuracy"][v] for v in vs]
+        cells = _bold_best(["—" if a is None else _pct(a) for a in acc], acc)
+        lines.append(f"| {' / '.join(p['pair'])} | {_pct(p['ceiling'])} | "
+                     + " | ".join(cells) + " |")
+    means = [d["mean_accuracy"][v] for v in vs]
+    lines.append("| **mean** | " + _pct(d["mean_ceiling"]) + " | " + " | ".join(
+        _bold_best([_pct(a) for a in means], means)) + " |")
+    for w, row in d["by_window"].items():
+        lines.append(f"| mean, {w} s windows | {_pct(row['ceiling'])} | "
+                     + " | ".join(_pct(row[v]) for v in vs) + " |")
+    g = d["goals"]
+    cfg = d["config"]
+    low = g["below_0.6_with_ceiling_0.9"]
+    lines += ["", f"Accuracy %, best label permutation, mean of {len(cfg['seeds'])} seeds "
+              f"({', '.join(str(s) for s in cfg['seeds'])}) × {len(cfg['windows_s'])} window "
+              f"lengths ({', '.join(f'{w:g}' for w in cfg['windows_s'])} s); {cfg['n_stays']} "
+              f"stays of {cfg['stay_s'][0]:g}–{cfg['stay_s'][1]:g} s per drive; bold: best "
+              f"method of the row. Goals for `{rec}`: beats EM-GMM and the HMM on "
+              f"{100 * g['recommended_beats_gmm_and_hmm']:.0f} % of pairs (goal ≥ 80 %); "
+              f"windowless-hmm ≥ windowless on {100 * g['hmm_refinement_keeps_windowless']:.0f} "
+              f"% (goal ≥ 80 %); below 60 % where the ceiling is ≥ 90 %: "
+              + (", ".join(" / ".join(p) for p in low) if low else "none") + "."]
+    return "\n".join(lines)
+
+
 def localization_speed(root: Path) -> str:
     d = _load(root, "benchmarks/results/localization.json")
     if d is None:
@@ -419,6 +465,7 @@ RENDERERS: dict[str, Callable[[Path], str]] = {
     "localization_speed": localization_speed,
     "localization": localization,
     "accuracy": accuracy,
+    "switching": switching,
 }
 
 
