@@ -259,3 +259,25 @@ def test_windowless_hmm_counts_no_switch_across_runs(monkeypatch):
     assert seen["lengths"] == [50, 50]
     assert seen["transmat"][0, 0] == pytest.approx(1 - 1e-3)  # the floor: no switch seen
     assert best_permutation_accuracy(labels, out) == 1.0
+
+
+def test_windowless_hmm_refinements():
+    """``transitions`` keeps the emissions of the windowless split, ``full`` lets Baum–Welch
+    move them, ``select`` keeps the one of lower windowless objective — on Gaussian HMM data
+    the free refinement, whose states the sequence stays in."""
+    from feeler.models import WindowlessHMM
+
+    X, z, _ = switching_data(seed=4, preset="synthetic-switching", n_samples=800)
+    t = WindowlessHMM(refine="transitions", random_state=4).fit(X)
+    labels = t.windowless_labels_
+    for c in range(2):  # emissions: the moments of the windowless classes, unchanged
+        np.testing.assert_allclose(t.means_[c], X[labels == c].mean(axis=0), rtol=1e-8)
+    assert t.refinement_ == "transitions" and np.diag(t.transmat_).min() > 0.8
+    s = WindowlessHMM(random_state=4).fit(X)
+    assert set(s.candidate_labels_) == {"transitions", "full"}
+    objectives = s.candidate_objectives_
+    assert s.refinement_ == min(objectives, key=objectives.get) == "full"
+    np.testing.assert_array_equal(s.labels_, s.candidate_labels_["full"])
+    assert best_permutation_accuracy(z, s.labels_) > best_permutation_accuracy(z, labels)
+    with pytest.raises(ParameterError, match="refine"):
+        WindowlessHMM(refine="emissions").fit(X)

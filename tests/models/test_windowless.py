@@ -248,3 +248,56 @@ def test_refit_keeps_the_split_and_gives_each_gaussian_its_samples_spread():
         np.testing.assert_allclose(refit.covariances_[i], cov, rtol=1e-4)
     np.testing.assert_allclose(refit.weights_, P.mean(axis=0), rtol=1e-10)
     assert not np.allclose(plain.covariances_, refit.covariances_, rtol=1e-3)
+
+
+def test_slow_start_finds_the_slowly_switching_feature_among_noisy_ones():
+    """Feature 0 carries the state; feature 1 takes one of two far-apart values at random at
+    every sample (an impact or not). k-means splits feature 1's kinds; the slowest direction
+    is the state."""
+    from feeler.models.windowless import _slow_start
+
+    rng = np.random.default_rng(3)
+    X, z = switching_sequence(n_samples=1500, mean_stay=25, separation=2.0, noise=(0.7, 0.3),
+                              rng=rng)
+    X[:, 1] += 4.0 * (rng.random(len(X)) < 0.5)
+    Z = (X - X.mean(0)) / X.std(0)
+    mask = np.ones(len(X) - 1, dtype=bool)
+    mu, U, w = _slow_start(Z, mask, 2, 0, 1e-6)
+    assert U.shape == (2, 2, 2) and w.sum() == pytest.approx(1)
+    nearest = np.abs(Z[:, :1] - mu[None, :, 0]).argmin(1)  # nearest start mean on feature 0
+    assert best_permutation_accuracy(z, nearest) > 0.9
+    km = KMeans(2, n_init=3, random_state=0).fit_predict(Z)
+    assert best_permutation_accuracy(z, km) < 0.7
+
+
+def _rod_sequence(scaling, pca, window_s=0.25):
+    """The rod over computer room / carpet, stays of 1.5–5 s (the benchmark's seed 100)."""
+    from feeler.experiments.clustering import recording_switching_data
+    from feeler.experiments.switching import switching_pair_sequence
+
+    pair = ("computer_room", "carpet")
+    rec = switching_pair_sequence(pair, seed=np.random.SeedSequence([100, 0]), n_stays=12)
+    X, z, _ = recording_switching_data(rec, classes=pair, window_s=window_s, pca=pca,
+                                       scaling=scaling)
+    return X, z
+
+
+def test_fast_switching_rod_pair_at_chance_before_now_separated():
+    """Issue 24: on computer room / carpet at 0.25 s windows the paper's pipeline (raw features
+    standardised, two principal components) leaves the windowless method at chance — the two
+    components are the heavy tails' directions, not the terrains'. Signed-log scaling with all
+    eight features kept separates them, and windowless-hmm keeps what the windowless fit found.
+    """
+    from feeler.models import WindowlessHMM
+
+    X_old, z_old = _rod_sequence("standard", 2)
+    old = WindowlessClustering(random_state=100).fit(X_old)
+    assert best_permutation_accuracy(z_old, old.labels_) < 0.65
+    X, z = _rod_sequence("log", "auto")
+    assert X.shape[1] == 8  # one channel of paper-8: every feature kept
+    hmm = WindowlessHMM(random_state=100).fit(X)
+    wl = best_permutation_accuracy(z, hmm.windowless_labels_)
+    assert wl > 0.9
+    assert best_permutation_accuracy(z, hmm.labels_) >= wl - 0.01
+    em = GaussianMixture(2, covariance_type="full", n_init=5, random_state=100).fit_predict(X)
+    assert best_permutation_accuracy(z, em) < 0.75  # EM on the same features splits the tails
