@@ -52,10 +52,25 @@ def test_borealtc_two_classes_json(tmp_path):
     assert rc == 0
     d = json.loads(out.read_text())
     assert d["n_windows"] == 240 and d["k"] == 2 and d["n_runs"] == 4
-    assert d["classes"] == ["ICE", "SNOW"] and d["pca"] == 2
+    assert d["classes"] == ["ICE", "SNOW"] and d["pca"] == "auto" and d["n_features"] == 2
+    assert d["scaling"] == "log"
     assert d["side_information"] == ["runs"] and d["sequence"] == "interleaved runs"
     assert d["accuracy"] > 0.9  # measured 0.975 (seed 0); gmm on the same data 0.70
     assert -1.0 <= d["ari"] <= 1.0
+
+
+def test_pca_auto_keeps_one_channels_features_and_bad_values_are_refused(tmp_path, capsys):
+    from feeler.experiments.clustering import pca_components
+
+    assert pca_components("auto", 8) is None and pca_components("auto", 9) == 2
+    assert pca_components(3, 8) == 3 and pca_components(0, 48) is None
+    with pytest.raises(ParameterError, match="pca must be <= 8"):
+        pca_components(9, 8)
+    assert cluster.main(["--data", BOREALTC, "--window-s", "0.5", "--method", "gmm",
+                         "--pca", "many"]) == 2
+    assert "expected 'auto' or an integer" in capsys.readouterr().err
+    assert cluster.main(["--data", BOREALTC, "--window-s", "0.5", "--method", "gmm",
+                         "--scaling", "minmax"]) == 2
 
 
 def test_window_method_records_its_window(tmp_path):

@@ -25,7 +25,8 @@ _JSON = """\
   --json: method, k, n_windows, accuracy (a fraction 0..1, best label permutation), ari
   (adjusted Rand index), seconds (fit and predict), data, classes, seed, side_information
   (what the method was told besides the features: [] or ["runs"]), feeler_version; with
-  --data PATH also window_s, hop_s, straddle, features, pca, scaling, n_runs, sequence
+  --data PATH also window_s, hop_s, straddle, features, pca, scaling, n_features (the
+  features each window has after PCA), n_runs, sequence
   ("interleaved runs" or "recordings in order"); synthetic sets: synthetic (their settings); --repeats N:
   repeats, accuracy_std, ari_std, per_seed; method window: stat_window"""
 

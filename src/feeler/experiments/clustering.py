@@ -381,7 +381,8 @@ def run_cell(config: ClusterConfig, *, command: str | None = None,
     ``numbers``: ``method``, ``k``, ``n_windows``, ``accuracy`` (a fraction, the mean over
     seeds), ``ari``, ``seconds``, ``data``, ``classes``, ``seed``; with repeats
     ``accuracy_std``, ``ari_std`` and ``per_seed``; for a dataset ``window_s``, ``features``,
-    ``pca``, ``n_runs``; for a synthetic sequence its settings under ``synthetic``.
+    ``pca``, ``scaling``, ``n_features`` (what the methods see), ``n_runs``; for a synthetic
+    sequence its settings under ``synthetic``.
     """
     cfg = config
     ds = None if cfg.synthetic else load_dataset(
@@ -417,6 +418,7 @@ def run_cell(config: ClusterConfig, *, command: str | None = None,
     else:
         numbers.update(window_s=cfg.window_s, hop_s=cfg.hop_s, straddle=cfg.straddle,
                        features=cfg.features, pca=cfg.pca or None, scaling=cfg.scaling,
+                       n_features=int(np.shape(X)[1]),
                        n_runs=len(set(np.asarray(groups).tolist())), **info)
     if cfg.repeats > 1:
         numbers.update(
