@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from feeler.cli.common import add_command, backend, check_jobs, dump_json, progress
+from feeler.cli.common import (
+    _csv_list,
+    add_command,
+    backend,
+    check_jobs,
+    dump_json,
+    progress,
+)
 from feeler.cli.rod_tables import parse_seeds, parse_speeds
 from feeler.experiments.clustering import SCALINGS
 from feeler.experiments.switching import (
@@ -15,10 +22,6 @@ from feeler.experiments.switching import (
 )
 
 __all__ = ["cmd_switching", "register_switching"]
-
-
-def _csv(text: str) -> tuple[str, ...]:
-    return tuple(t.strip() for t in text.split(",") if t.strip())
 
 
 def register_switching(sim_subparsers: argparse._SubParsersAction) -> None:
@@ -45,7 +48,7 @@ def register_switching(sim_subparsers: argparse._SubParsersAction) -> None:
                   "sim switching --surfaces carpet,computer_room,wood --seeds 100 "
                   "--windows-s 0.25"],
     )
-    p.add_argument("--surfaces", type=_csv, default=None, metavar="A,B,...",
+    p.add_argument("--surfaces", type=_csv_list, default=None, metavar="A,B,...",
                    help="surfaces whose every pair is run (default: the paper's ten)")
     p.add_argument("--seeds", type=parse_seeds, default=d.seeds, metavar="SEEDS",
                    help="seeds, e.g. 0-2 (default 0-2)")
@@ -55,7 +58,7 @@ def register_switching(sim_subparsers: argparse._SubParsersAction) -> None:
                    help="each stay is uniform in LOW..HIGH s (default 1.5,5)")
     p.add_argument("--stays", type=int, default=d.n_stays,
                    help=f"stays per drive (default {d.n_stays})")
-    p.add_argument("--methods", type=_csv, default=d.variants, metavar="M,...",
+    p.add_argument("--methods", type=_csv_list, default=d.variants, metavar="M,...",
                    help=f"methods (of {', '.join(SWITCHING_VARIANTS)}; default all)")
     p.add_argument("--recommended", default=d.recommended,
                    help=f"the method the goals are checked for (default {d.recommended})")
@@ -74,7 +77,7 @@ def cmd_switching(args: argparse.Namespace) -> int:
     check_jobs(args)
     d = SwitchingBenchmarkConfig()
     cfg = SwitchingBenchmarkConfig(
-        surfaces=args.surfaces or d.surfaces, windows_s=tuple(args.windows_s),
+        surfaces=tuple(args.surfaces or d.surfaces), windows_s=tuple(args.windows_s),
         seeds=tuple(args.seeds), stay_s=tuple(args.stay_s), n_stays=args.stays,
         variants=tuple(args.methods), recommended=args.recommended, scaling=args.scaling,
         pca=args.pca or None,
