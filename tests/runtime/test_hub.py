@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import pickle
 import threading
 import time
@@ -10,6 +11,7 @@ import msgpack
 import numpy as np
 import pytest
 import zmq
+from pathlib import Path
 
 from feeler.errors import FeelerError, ParameterError
 from feeler.runtime.hub import Hub, HubClient, HubConfig, HubTimeout, Subscriber, encode
@@ -30,6 +32,14 @@ def hub():
     h.close()
 
 
+def result_data(k: int) -> dict:
+    """A well-formed result of window ``k`` (200 samples at 2 kHz)."""
+    return {"worker": "classifier", "kind": "nb", "classes": ["a", "b"],
+            "loglik": [float(-k), -1.0], "label": "a", "start_sample": 200 * k,
+            "end_sample": 200 * (k + 1), "start_s": 0.1 * k, "end_s": 0.1 * (k + 1),
+            "sample_time_ns": 1, "published_ns": 2, "compute_us": 3.0, "seq": k}
+
+
 def wait_for(cond, timeout_s=5.0):
     deadline = time.monotonic() + timeout_s
     while not cond():
@@ -38,15 +48,23 @@ def wait_for(cond, timeout_s=5.0):
         time.sleep(0.005)
 
 
-def test_binds_loopback_by_default_and_refuses_other_hosts_unless_asked():
+def test_listens_on_private_ipc_sockets_by_default_and_refuses_other_hosts_unless_asked():
     with Hub() as h:
-        for ep in h.endpoints.as_dict().values():
-            assert ep.startswith("tcp://127.0.0.1:")
+        paths = [Path(ep.removeprefix("ipc://")) for ep in h.endpoints.as_dict().values()]
+        assert all(ep.startswith("ipc://") for ep in h.endpoints.as_dict().values())
+        d = paths[0].parent
+        assert {p.parent for p in paths} == {d} and all(p.is_socket() for p in paths)
+        assert d.stat().st_mode & 0o777 == 0o700 and d.stat().st_uid == os.getuid()
+    assert not d.exists()  # the hub removed its directory
+    with Hub(HubConfig(host="127.0.0.1")) as h:
+        assert all(ep.startswith("tcp://127.0.0.1:") for ep in h.endpoints.as_dict().values())
     with pytest.raises(ParameterError, match="allow_remote"):
         HubConfig(host="0.0.0.0")
     with pytest.raises(ParameterError, match="not a loopback"):
         HubConfig(host="192.0.2.7")
-    assert HubConfig(host="0.0.0.0", allow_remote=True).allow_remote
+    with pytest.raises(ParameterError, match="CURVE key directory"):
+        HubConfig(host="0.0.0.0", allow_remote=True)
+    assert HubConfig(host="0.0.0.0", allow_remote=True, keys="k").allow_remote
     assert HubConfig(host="::1").host == "::1"
     with pytest.raises(ParameterError, match="query_port"):
         HubConfig(query_port=70000)
@@ -80,12 +98,12 @@ def test_observations_are_the_latest_and_are_republished(hub):
         assert c.latest("result") is None
         time.sleep(0.2)  # a SUB socket joins late (the slow-joiner of PUB/SUB)
         for k in range(3):
-            c.publish("result", {"loglik": [float(-k), -1.0], "samples": 200 * (k + 1)})
+            c.publish("result", result_data(k))
         c.publish("status", {"ok": True})
         wait_for(lambda: hub.received.get("result") == 3)
-        assert c.latest("result")["data"]["samples"] == 600
+        assert c.latest("result")["data"]["end_sample"] == 600
         got = [sub.recv(timeout_s=2.0) for _ in range(3)]
-        assert [m["data"]["samples"] for _, m in got] == [200, 400, 600]
+        assert [m["data"]["end_sample"] for _, m in got] == [200, 400, 600]
         assert {t for t, _ in got} == {"result"}
         assert sub.recv(timeout_s=0.05) is None  # "status" is not subscribed
 
@@ -143,7 +161,7 @@ def test_a_request_to_no_hub_times_out_and_the_client_recovers():
 
 
 def test_closing_frees_the_ports():
-    with Hub() as h:
+    with Hub(HubConfig(host="127.0.0.1")) as h:
         port = int(h.endpoints.query.rsplit(":", 1)[1])
-    with Hub(HubConfig(query_port=port)) as again:
+    with Hub(HubConfig(host="127.0.0.1", query_port=port)) as again:
         assert again.endpoints.query.endswith(f":{port}")

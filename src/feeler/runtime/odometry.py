@@ -19,6 +19,7 @@ asked.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
 
@@ -50,6 +51,12 @@ def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 class OdometryIntegrator:
     """Accumulate differential odometry per consumer.
 
+    Parameters
+    ----------
+    max_consumers : int, optional
+        Most consumers tracked: a new consumer beyond it evicts the one that asked least
+        recently (which, should it ask again, gets the motion since the start). None: no cap.
+
     Attributes
     ----------
     total : ndarray, shape (3,)
@@ -58,10 +65,12 @@ class OdometryIntegrator:
         Differential motions added.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, max_consumers: int | None = None) -> None:
         self.total = np.zeros(3)
         self.updates = 0
-        self._since: dict[str, np.ndarray] = {}
+        self.max_consumers = max_consumers
+        self.evicted = 0
+        self._since: OrderedDict[str, np.ndarray] = OrderedDict()
 
     def add(self, delta: np.ndarray) -> None:
         """Add one differential motion ``[dx_m, dy_m, dtheta_rad]`` (the base's previous frame)."""
@@ -74,8 +83,11 @@ class OdometryIntegrator:
     def take(self, consumer: str) -> np.ndarray:
         """The motion since ``consumer``'s previous call (since the start on its first call),
         expressed in the robot's frame at that previous call; resets its accumulator."""
-        out = self._since.get(consumer, self.total)
-        self._since[consumer] = np.zeros(3)
+        out = self._since.pop(consumer, self.total)
+        self._since[consumer] = np.zeros(3)  # now the most recently used
+        if self.max_consumers is not None and len(self._since) > self.max_consumers:
+            self._since.popitem(last=False)
+            self.evicted += 1
         return out.copy()
 
     @property

@@ -259,7 +259,10 @@ def _attach_readonly(name: str) -> mmap.mmap:
 
     fd = _posixshmem.shm_open("/" + name, os.O_RDONLY, mode=0o600)
     try:
-        return mmap.mmap(fd, os.fstat(fd).st_size, prot=mmap.PROT_READ)
+        size = os.fstat(fd).st_size
+        if size == 0:
+            raise ParameterError(f"shared memory {name!r} is empty: not a feeler sample ring")
+        return mmap.mmap(fd, size, prot=mmap.PROT_READ)
     finally:
         os.close(fd)
 
@@ -301,10 +304,21 @@ class RingReader:
         except FileNotFoundError:
             raise ParameterError(f"no sample ring named {name!r} (no such shared memory)") from None
         self.name = name
+        if len(self._mm) < HEADER_BYTES:
+            self.close()
+            raise ParameterError(f"shared memory {name!r} is not a feeler sample ring "
+                                 f"({len(self._mm)} bytes, shorter than its header)")
         hdr = _header(self._mm)
-        if len(self._mm) < HEADER_BYTES or int(hdr[_MAGIC]) != MAGIC:
+        if int(hdr[_MAGIC]) != MAGIC or int(hdr[_DTYPE]) not in _DTYPE_OF_CODE:
             self.close()
             raise ParameterError(f"shared memory {name!r} is not a feeler sample ring")
+        n_ch, cap = int(hdr[_CHANNELS]), int(hdr[_CAPACITY])
+        need = HEADER_BYTES + n_ch * cap * _DTYPE_OF_CODE[int(hdr[_DTYPE])].itemsize
+        if n_ch < 1 or cap < 2 or len(self._mm) < need:
+            self.close()
+            raise ParameterError(
+                f"shared memory {name!r}: a ring of {n_ch} channel(s) × {cap} samples needs "
+                f"{need} bytes, the segment has {len(self._mm)}")
         self._hdr = hdr
         self.n_channels = int(hdr[_CHANNELS])
         self.capacity = int(hdr[_CAPACITY])
@@ -439,6 +453,23 @@ class RingReader:
         self.cursor = a
         self._account(lost)
         return Chunk(np.empty((self.n_channels, 0), self.dtype), a, lost, t)
+
+    def read_range(self, start: int, end: int) -> Chunk | None:
+        """Samples ``[start, end)`` if the ring still holds them intact, else None (not yet
+        written, or overwritten); :class:`WriterGone` if they never will be."""
+        hdr = self._hdr
+        t = int(hdr[_COMMIT_NS])
+        c = int(hdr[_COMMIT])
+        if end > c:
+            self._check_writer()
+            return None
+        if start < c - self.capacity:
+            return None
+        out = self._copy(start, end)
+        if start < int(hdr[_CLAIM]) - self.capacity:
+            self.torn_reads += 1
+            return None
+        return Chunk(out, start, 0, t)
 
     def _account(self, lost: int) -> None:
         if lost:

@@ -79,6 +79,10 @@ class WorkerConfig:
     smooth_switch_rate : float, optional
         Smooth the results causally along the run (:class:`~feeler.models.CausalSmoother`):
         the probability of a terrain change between two classifications. None: no smoothing.
+    paced : bool, default=True
+        Score the latest window every ``period_s`` of wall-clock time. False (a file replayed
+        as fast as possible): score every window of the stream in turn, one every
+        ``period_s`` of *sensor* time, as fast as they arrive.
     """
 
     ring: str
@@ -88,6 +92,7 @@ class WorkerConfig:
     name: str = "classifier"
     stale_s: float = 1.0
     smooth_switch_rate: float | None = None
+    paced: bool = True
 
     def __post_init__(self) -> None:
         check_real("period_s", self.period_s, low=0, low_open=True)
@@ -141,6 +146,7 @@ class ClassifierWorker:
         self.published = 0
         self.last: dict | None = None
         self._last_end = -1
+        self._next_end = self.window
 
     def step(self) -> dict | None:
         """Score the newest window if new samples arrived since the previous step."""
@@ -148,6 +154,26 @@ class ClassifierWorker:
         if chunk is None or chunk.end == self._last_end:
             return None
         self._last_end = chunk.end
+        return self._score(chunk)
+
+    def step_next(self, hop: int) -> dict | None:
+        """Score the next window in turn (windows end at ``window + k hop``), once written.
+
+        A window the writer overwrote before it could be read is skipped (the next one
+        that is intact is scored).
+        """
+        chunk = self.reader.read_range(self._next_end - self.window, self._next_end)
+        if chunk is None:
+            oldest = self.reader.written - self.reader.capacity
+            if self._next_end - self.window >= oldest:
+                return None  # not written yet
+            k = -(-(oldest + self.window - self._next_end) // hop)
+            self._next_end += k * hop
+            return None
+        self._next_end += hop
+        return self._score(chunk)
+
+    def _score(self, chunk) -> dict:
         t0 = time.perf_counter_ns()
         ll = self.score(chunk.samples)
         compute_us = (time.perf_counter_ns() - t0) * 1e-3
@@ -172,19 +198,26 @@ class ClassifierWorker:
         self.last = result
         return result
 
-    def run(self, period_s: float, should_stop: Callable[[], bool]) -> int:
+    def run(self, period_s: float, should_stop: Callable[[], bool], *,
+            paced: bool = True) -> int:
         """Step every ``period_s`` until ``should_stop()`` or the writer is gone; returns the
-        results published."""
+        results published. Unpaced: score every window in turn, one per ``period_s`` of
+        sensor time, as soon as it is written."""
+        hop = max(1, round(period_s * self.model.rate_hz))
 
         def step() -> bool:
             try:
-                self.step()
+                if paced:
+                    self.step()
+                else:
+                    while self.step_next(hop) is not None and not should_stop():
+                        pass
             except WriterGone:
                 logger.info("worker %s: the ring's writer is gone; stopping", self.name)
                 return False
             return True
 
-        run_every(period_s, step, should_stop)
+        run_every(period_s if paced else 0.002, step, should_stop)
         return self.published
 
     @classmethod
