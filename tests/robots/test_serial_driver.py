@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from feeler.errors import ParameterError
+from feeler.errors import FeelerError, ParameterError
 from feeler.robots import Create2Driver, FaultRates, SimulatedCreate2, SimulatedCreate2Process
 from feeler.robots.create2 import metres_per_count
 from feeler.sim.kinematics import wrap_angle
@@ -157,8 +157,9 @@ def test_shutdown_leaves_no_threads_fds_or_port():
         port = sim.port
         assert robot.wait_for_frames(2, timeout_s=DEADLINE_S)
         robot.drive(0.1, 0.0)
-        assert threading.active_count() == threads + 2
+        assert threading.active_count() == threads + 3  # sim, reader, drive watchdog
     assert robot._thread.is_alive() is False and sim._thread.is_alive() is False
+    assert robot.watchdog._thread.is_alive() is False
     # the driver's last words: wheels stopped, stream paused, OI stopped
     tail = [c for _, c in sim.commands()[-3:]]
     assert tail == [bytes([145, 0, 0, 0, 0]), bytes([150, 0]), bytes([173])]
@@ -223,3 +224,70 @@ def test_a_simulator_in_its_own_process(tmp_path):
     summary = json.loads(record.read_text())
     assert summary["frames_sent"] > 10
     np.testing.assert_allclose(pose[:2], summary["pose"][:2], atol=2 * K)
+
+
+# -- fail-safe: the drive watchdog, a failing callback, a silent robot -----------------------
+
+STOP = bytes([145, 0, 0, 0, 0])
+
+
+def test_the_watchdog_stops_the_wheels_when_commands_stop_and_not_before():
+    with SimulatedCreate2() as sim, Create2Driver(sim.port, watchdog_s=0.3) as robot:
+        assert robot.wait_for_frames(2, timeout_s=DEADLINE_S)
+        for _ in range(8):  # commands every 0.1 s keep it driving (0.8 s > the deadline)
+            robot.drive(0.2, 0.0)
+            time.sleep(0.1)
+        assert robot.watchdog.stops == 0
+        assert STOP not in [c for _, c in sim.commands()]
+        t_last = sim.commands()[-1][0]
+        _until(lambda: sim.commands()[-1][1] == STOP)
+        t_stop = sim.commands()[-1][0]
+        assert robot.watchdog.stops == 1
+        # the simulator's clock: the stop came one deadline after the last command (within
+        # a 15 ms stream period and the simulator's read loop), and the body stands still
+        assert 0.3 - 0.02 <= t_stop - t_last <= 0.3 + 0.015 + 0.1
+        robot.heartbeat()  # a heartbeat with the wheels stopped commands nothing
+        pose = sim.pose().copy()
+        time.sleep(0.2)
+        np.testing.assert_allclose(sim.pose(), pose, atol=1e-9)
+        assert robot.watchdog.stops == 1
+
+
+def test_heartbeats_keep_the_last_command_alive():
+    with SimulatedCreate2() as sim, Create2Driver(sim.port, watchdog_s=0.2) as robot:
+        assert robot.wait_for_frames(2, timeout_s=DEADLINE_S)
+        robot.drive(0.1, 0.0)
+        for _ in range(6):
+            time.sleep(0.1)
+            robot.heartbeat()
+        assert robot.watchdog.stops == 0 and STOP not in [c for _, c in sim.commands()]
+    assert sim.commands()[-3][1] == STOP  # closing stops the wheels
+
+
+def test_a_raising_on_frame_callback_sets_error_and_stops_the_wheels():
+    calls = []
+
+    def on_frame(values):
+        calls.append(values)
+        if len(calls) == 20:
+            raise RuntimeError("callback bug")
+
+    with SimulatedCreate2() as sim, Create2Driver(sim.port, on_frame=on_frame,
+                                                  watchdog_s=None) as robot:
+        robot.drive(0.1, 0.0)
+        _until(lambda: robot.error is not None)
+        assert isinstance(robot.error, RuntimeError) and "callback bug" in str(robot.error)
+        _until(lambda: not robot._thread.is_alive())
+        assert sim.commands()[-1][1] == STOP
+        with pytest.raises(FeelerError, match="RuntimeError: callback bug"):
+            robot.check()
+
+
+def test_a_robot_that_stops_streaming_fails_check():
+    with SimulatedCreate2() as sim, Create2Driver(sim.port, silent_s=0.3) as robot:
+        assert robot.wait_for_frames(2, timeout_s=DEADLINE_S)
+        robot.check()  # streaming: fine
+        sim._paused = True  # the robot goes quiet (as a flat battery or a pulled cable would)
+        time.sleep(0.5)
+        with pytest.raises(FeelerError, match="stopped answering: no stream frame for"):
+            robot.check()

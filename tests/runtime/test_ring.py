@@ -243,3 +243,32 @@ def test_bad_arguments_and_names():
             w.write(np.zeros((3, 4)))
     with pytest.raises(ParameterError, match="closed"):
         w.write(np.zeros((2, 1)))
+
+
+@pytest.mark.parametrize("size", [16, 127])
+def test_a_segment_shorter_than_a_header_is_a_parameter_error(size):
+    from multiprocessing import shared_memory
+
+    seg = shared_memory.SharedMemory(name=f"feeler_ring_short_{os.getpid()}", create=True,
+                                     size=size)
+    try:
+        with pytest.raises(ParameterError, match="not a feeler sample ring"):
+            RingReader(seg.name)
+    finally:
+        seg.close()
+        seg.unlink()
+
+
+def test_a_header_promising_more_samples_than_the_segment_holds_is_refused():
+    from multiprocessing import shared_memory
+
+    with RingWriter(2, 100) as w:
+        seg = shared_memory.SharedMemory(name=f"feeler_ring_cut_{os.getpid()}", create=True,
+                                         size=128 + 2 * 10 * 4)
+        try:
+            seg.buf[:128] = bytes(w._shm.buf[:128])
+            with pytest.raises(ParameterError, match=r"2 channel\(s\) × 100 samples needs 928"):
+                RingReader(seg.name)
+        finally:
+            seg.close()
+            seg.unlink()

@@ -162,6 +162,14 @@ class Robot(abc.ABC):
         """Stop both wheels."""
         self.drive_wheels(0.0, 0.0)
 
+    def heartbeat(self) -> None:
+        """Tell the robot's drive watchdog, if it has one, that its controller is alive
+        (keep the wheel speeds for another deadline); nothing by default."""
+
+    def check(self) -> None:
+        """Raise :class:`~feeler.errors.FeelerError` if the robot can no longer be driven
+        safely (a failed port, a silent robot); nothing by default."""
+
     @abc.abstractmethod
     def odometry(self) -> Odometry:
         """The motion since the previous call (zero on the first) and the integrated pose."""

@@ -8,6 +8,11 @@ frame updates the contact readings and, through
 :class:`~feeler.robots.create2.EncoderOdometry`, the odometry. :meth:`Create2Driver.close`
 stops the wheels, pauses the stream, sends Stop, joins the thread and closes the port.
 
+A :class:`~feeler.robots.watchdog.DriveWatchdog` (``watchdog_s``, 0.5 s by default) commands
+zero wheel speeds when no drive command or :meth:`Create2Driver.heartbeat` came for that long;
+:meth:`Create2Driver.check` raises once the reader thread failed (the port, or an
+``on_frame`` callback that raised) or the robot stopped streaming for ``silent_s``.
+
 >>> from feeler.robots.create2_sim import SimulatedCreate2
 >>> with SimulatedCreate2() as sim, Create2Driver(sim.port) as robot:
 ...     robot.wait_for_frames(2, timeout_s=5.0)
@@ -17,6 +22,7 @@ True
 from __future__ import annotations
 
 import collections
+import contextlib
 import logging
 import threading
 import time
@@ -26,9 +32,10 @@ import numpy as np
 import serial
 
 from feeler._validation import check_choice, check_int, check_real
-from feeler.errors import ParameterError
+from feeler.errors import FeelerError, ParameterError
 from feeler.robots import create2 as oi
 from feeler.robots.base import Contacts, Odometry, Robot, compose_motion
+from feeler.robots.watchdog import DEFAULT_WATCHDOG_S, DriveWatchdog
 from feeler.sim.kinematics import wrap_angle
 
 __all__ = ["DEFAULT_PACKETS", "Create2Driver"]
@@ -63,7 +70,14 @@ class Create2Driver(Robot):
     keep_frames : int
         How many decoded frames to keep for :meth:`received_frames` (0: none).
     on_frame : callable, optional
-        Called from the reader thread with each frame's ``{packet id: value}``.
+        Called from the reader thread with each frame's ``{packet id: value}``. If it
+        raises, the reader stops, the wheels are stopped and :attr:`error` holds the
+        exception.
+    watchdog_s : float or None, default=0.5
+        Stop the wheels when no drive command or :meth:`heartbeat` came for this long
+        (None: no watchdog, the robot keeps its last command, as the OI does).
+    silent_s : float, default=1.0
+        :meth:`check` fails once no stream frame arrived for this long.
 
     Attributes
     ----------
@@ -72,7 +86,8 @@ class Create2Driver(Robot):
     parser : StreamParser
         Its counters (``frames``, ``bad_checksums``, ``resyncs``, ...) are also in :meth:`stats`.
     error : BaseException or None
-        Why the reader thread stopped, if the port failed.
+        Why the reader thread stopped, if the port or the ``on_frame`` callback failed.
+    watchdog : DriveWatchdog or None
 
     Raises
     ------
@@ -95,6 +110,8 @@ class Create2Driver(Robot):
         confirm: bool = True,
         keep_frames: int = 0,
         on_frame: Callable[[dict[int, int]], None] | None = None,
+        watchdog_s: float | None = DEFAULT_WATCHDOG_S,
+        silent_s: float = 1.0,
     ) -> None:
         self.mode = check_choice("mode", mode, ("safe", "full"))
         ids = tuple(packet_ids)
@@ -107,6 +124,11 @@ class Create2Driver(Robot):
         timeout = check_real("read_timeout_s", read_timeout_s, low=0, low_open=True)
         gap = check_real("command_gap_s", command_gap_s, low=0)
         self._on_frame = on_frame
+        self.silent_s = check_real("silent_s", silent_s, low=0, low_open=True)
+        if watchdog_s is not None:
+            check_real("watchdog_s", watchdog_s, low=0, low_open=True)
+        self.watchdog: DriveWatchdog | None = None
+        self._opened_t = time.monotonic()
         self._odometry = oi.EncoderOdometry()
         self._lock = threading.Lock()
         self._new_frame = threading.Condition(self._lock)
@@ -137,6 +159,10 @@ class Create2Driver(Robot):
         except BaseException:
             self._serial.close()
             raise
+        self.port = port
+        if watchdog_s is not None:
+            self.watchdog = DriveWatchdog(self._send_stop_wheels, watchdog_s,
+                                          name=f"create2 on {port}")
         self._thread = threading.Thread(target=self._read_loop, name="create2-reader",
                                         daemon=True)
         self._thread.start()
@@ -147,11 +173,37 @@ class Create2Driver(Robot):
         with self._write_lock:
             self._serial.write(data)
 
+    def _send_stop_wheels(self) -> None:
+        self._send(oi.encode_drive_direct(0, 0))
+
     def drive_wheels(self, left_mps: float, right_mps: float) -> None:
         """Drive Direct with these wheel speeds, m/s (within ±0.5 m/s), rounded to mm/s."""
         left = self._check_wheel("left_mps", left_mps)
         right = self._check_wheel("right_mps", right_mps)
-        self._send(oi.encode_drive_direct(round(1000 * left), round(1000 * right)))
+        mm = (round(1000 * left), round(1000 * right))
+        cmd = oi.encode_drive_direct(*mm)
+        if self.watchdog is None:
+            self._send(cmd)
+        else:
+            self.watchdog.command(mm != (0, 0), lambda: self._send(cmd))
+
+    def heartbeat(self) -> None:
+        """Keep the current wheel speeds for another ``watchdog_s`` (the caller is alive)."""
+        if self.watchdog is not None:
+            self.watchdog.heartbeat()
+
+    def check(self) -> None:
+        """FeelerError if the robot can no longer be driven safely: the reader thread failed,
+        or no stream frame came for ``silent_s`` (since the last frame, or since opening)."""
+        if self.error is not None:
+            raise FeelerError(f"robot on {self.port}: {type(self.error).__name__}: "
+                              f"{self.error}")
+        with self._lock:
+            last = self._last_frame_t if self._last_frame_t is not None else self._opened_t
+        quiet = time.monotonic() - last
+        if quiet > self.silent_s:
+            raise FeelerError(f"robot on {self.port} stopped answering: no stream frame for "
+                              f"{quiet:.1f} s")
 
     # ------------------------------------------------------------------ readings
 
@@ -222,8 +274,17 @@ class Create2Driver(Robot):
                     self._apply(values)
                 self._new_frame.notify_all()
             if self._on_frame is not None:
-                for values in frames:
-                    self._on_frame(values)
+                try:
+                    for values in frames:
+                        self._on_frame(values)
+                except Exception as exc:
+                    self.error = exc
+                    log.error("create2 on_frame callback failed on %s: %s: %s; the reader "
+                              "stops and the wheels are stopped", ser.port,
+                              type(exc).__name__, exc)
+                    with contextlib.suppress(serial.SerialException, OSError):
+                        self._send_stop_wheels()
+                    break
 
     def _apply(self, values: dict[int, int]) -> None:
         inc = self._odometry.update(values[43], values[44])
@@ -242,6 +303,8 @@ class Create2Driver(Robot):
         if self._closed:
             return
         self._closed = True
+        if self.watchdog is not None:
+            self.watchdog.close()
         try:
             for cmd in (oi.encode_drive_direct(0, 0), oi.encode_pause_resume_stream(False),
                         oi.encode_stop()):

@@ -304,21 +304,24 @@ class RingReader:
         except FileNotFoundError:
             raise ParameterError(f"no sample ring named {name!r} (no such shared memory)") from None
         self.name = name
-        if len(self._mm) < HEADER_BYTES:
+        size = len(self._mm)
+        if size < HEADER_BYTES:
             self.close()
             raise ParameterError(f"shared memory {name!r} is not a feeler sample ring "
-                                 f"({len(self._mm)} bytes, shorter than its header)")
+                                 f"({size} bytes, shorter than its header)")
         hdr = _header(self._mm)
         if int(hdr[_MAGIC]) != MAGIC or int(hdr[_DTYPE]) not in _DTYPE_OF_CODE:
+            del hdr
             self.close()
             raise ParameterError(f"shared memory {name!r} is not a feeler sample ring")
         n_ch, cap = int(hdr[_CHANNELS]), int(hdr[_CAPACITY])
         need = HEADER_BYTES + n_ch * cap * _DTYPE_OF_CODE[int(hdr[_DTYPE])].itemsize
-        if n_ch < 1 or cap < 2 or len(self._mm) < need:
+        if n_ch < 1 or cap < 2 or size < need:
+            del hdr
             self.close()
             raise ParameterError(
                 f"shared memory {name!r}: a ring of {n_ch} channel(s) × {cap} samples needs "
-                f"{need} bytes, the segment has {len(self._mm)}")
+                f"{need} bytes, the segment has {size}")
         self._hdr = hdr
         self.n_channels = int(hdr[_CHANNELS])
         self.capacity = int(hdr[_CAPACITY])
