@@ -92,13 +92,15 @@ def test_a_file_replayed_as_fast_as_possible_arrives_whole(tmp_path):
     assert s["classifications"] >= 1
 
 
-def test_sigint_while_recording_leaves_a_complete_recording(tmp_path):
+def test_ctrl_c_while_recording_is_one_line_exit_130_and_a_complete_recording(tmp_path):
+    """SIGINT to the whole process group, as a terminal's Ctrl-C sends it."""
     before = rings()
     rec, out = tmp_path / "run.mcap", tmp_path / "s.json"
     proc = subprocess.Popen(
         [sys.executable, "-m", "feeler.cli.main", "live", "--robot", "pty", "--seconds", "60",
-         "--record", str(rec), "--json", str(out)],
-        stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+         "--behaviour", "explore", "--record", str(rec), "--json", str(out)],
+        stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        start_new_session=True)
     try:
         deadline = time.monotonic() + 120
         line = ""
@@ -107,15 +109,17 @@ def test_sigint_while_recording_leaves_a_complete_recording(tmp_path):
             if not line and proc.poll() is not None:
                 break
         assert "results" in line, "the run never got going"
-        proc.send_signal(signal.SIGINT)
+        os.killpg(proc.pid, signal.SIGINT)
         rest = proc.communicate(timeout=60)[1]
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 0, rest
+    assert proc.returncode == 130, rest
+    assert rest.strip().splitlines()[-1] == "feeler: interrupted"
+    assert "Traceback" not in rest and "Exception" not in rest, rest
     s = json.loads(out.read_text())
-    assert s["classifications"] > 0 and s["seconds"] < 60
+    assert s["classifications"] > 0 and s["seconds"] < 60 and s["status"] == "interrupted"
     recording = read_mcap(rec)  # the summary and footer were written: a complete file
     assert recording.n_samples > 0
     assert not list(tmp_path.glob(".run.mcap.*.part"))
@@ -146,6 +150,14 @@ def pty_base():
         stop.set()
         t.join(5)
         hub.close()
+
+
+def _result(seq: int, label: str) -> dict:
+    """A well-formed classifier result of window ``seq`` naming ``label``."""
+    return {"worker": "classifier", "kind": "nb", "classes": ["rough_carpet", "vinyl"],
+            "loglik": [-1.0, -2.0], "label": label, "start_sample": 200 * seq,
+            "end_sample": 200 * seq + 200, "start_s": 0.1 * seq, "end_s": 0.1 * seq + 0.1,
+            "sample_time_ns": 1, "published_ns": 2, "compute_us": 1.0, "seq": seq, "pid": 1}
 
 
 def _until(cond, timeout_s=10.0):
@@ -203,7 +215,7 @@ def test_transition_stops_the_robot_at_the_confirmed_terrain_change(pty_base):
     wheels = []
     for seq, label in enumerate(labels):
         n = hub.received.get("result", 0)
-        client.publish("result", {"seq": seq, "pid": 1, "label": label, "end_s": 0.1 * seq})
+        client.publish("result", _result(seq, label))
         _until(lambda n=n: hub.received.get("result", 0) == n + 1)
         n_cmd = len(sim.commands())
         base.step(robot, client, 0.1 * seq)

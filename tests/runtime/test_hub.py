@@ -6,12 +6,12 @@ import os
 import pickle
 import threading
 import time
+from pathlib import Path
 
 import msgpack
 import numpy as np
 import pytest
 import zmq
-from pathlib import Path
 
 from feeler.errors import FeelerError, ParameterError
 from feeler.runtime.hub import Hub, HubClient, HubConfig, HubTimeout, Subscriber, encode

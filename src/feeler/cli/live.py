@@ -18,7 +18,7 @@ import numpy as np
 from feeler._files import check_output_file, write_json
 from feeler._validation import check_real
 from feeler.cli.common import add_command
-from feeler.errors import ParameterError
+from feeler.errors import FeelerError, ParameterError
 from feeler.models import StationaryNaiveBayes, TrainedModel, load_model, save_model
 from feeler.runtime.hub import HubClient, HubConfig, Subscriber
 from feeler.runtime.record import SCHEMAS, McapRecorder
@@ -30,7 +30,8 @@ logger = logging.getLogger(__name__)
 
 SUMMARY_KEYS = ("seconds", "samples", "classifications", "classification_rate_hz",
                 "latency_ms_p50", "latency_ms_p99", "overruns", "dropped_samples",
-                "worker_restarts", "bad_messages", "localizations", "localization_rate_hz")
+                "worker_restarts", "hub_restarts", "bad_messages", "localizations",
+                "localization_rate_hz", "status", "error")
 SOURCES = "synthetic, file:PATH, soundcard, serial:PORT"
 ROBOTS = "sim, pty, serial:PORT"
 CONFIRM_RESULTS = 3  # transition: consecutive results of a new terrain before stopping
@@ -88,14 +89,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", type=Path, default=None, metavar="OUT",
                    help="write the summary JSON here (default: standard output)")
     p.add_argument("--as-fast-as-possible", action="store_true",
-                   help="file sources: replay without pacing")
+                   help="file sources: replay without pacing and score every window of the "
+                   "file (one per --period-s of sensor time; the ring then holds the whole "
+                   "file)")
     p.add_argument("--rate-hz", type=float, default=None,
                    help="soundcard/serial sources: the device's sample rate")
     p.add_argument("--serial-format", choices=("line", "binary"), default="line",
                    help="serial sources: text lines of numbers or binary frames")
-    p.add_argument("--host", default="127.0.0.1", help="hub address (default 127.0.0.1)")
+    p.add_argument("--watchdog-s", type=float, default=0.5, metavar="S",
+                   help="Create 2 robots: stop the wheels when no drive command came for S "
+                   "seconds (default 0.5)")
+    p.add_argument("--host", default=None,
+                   help="put the hub on TCP at this address (default: ipc:// sockets in a "
+                   "private 0700 directory, which only your user can connect to; a loopback "
+                   "address is reachable by every local user)")
     p.add_argument("--allow-remote", action="store_true",
-                   help="allow a non-loopback --host (exposes the hub to the network)")
+                   help="allow a non-loopback --host (needs --keys: peers authenticate with "
+                   "CURVE keys)")
+    p.add_argument("--keys", type=Path, default=None, metavar="DIR",
+                   help="CURVE key directory of a remote hub (made by --make-keys)")
+    p.add_argument("--make-keys", type=Path, default=None, metavar="DIR",
+                   help="create a CURVE key directory (server and client key pairs, the client "
+                   "authorised) and exit")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the default model, the synthetic source, the robot and the "
                    "filter")
@@ -162,6 +177,8 @@ def source_spec(args: argparse.Namespace, model: TrainedModel) -> SourceSpec:
         return SourceSpec("recording", {"recording": rec, "loop": True}, capacity_s=cap)
     if kind == "file":
         rec = read_recording(arg)
+        if args.as_fast_as_possible:  # the ring holds the whole file: every window is scored
+            cap = max(cap, rec.n_samples / rec.rate_hz + 1.0)
         return SourceSpec("recording", {"recording": rec, "loop": False,
                                         "realtime": not args.as_fast_as_possible},
                           capacity_s=cap)
@@ -250,21 +267,33 @@ class BaseBehaviour:
 
 
 def base_main(kind: str, port: str, endpoints: dict, behaviour: str, seed: int,
-              period_s: float, stop) -> None:
-    """Process entry: open the robot, push its odometry to the hub, run the behaviour."""
-    from feeler.robots import Create2Driver, KinematicRobot, SimulatedCreate2Process
+              period_s: float, watchdog_s: float, ctx) -> None:
+    """Process entry: open the robot, push its odometry to the hub, run the behaviour.
 
-    term = [False]
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, lambda *_: term.__setitem__(0, True))
+    Fail-safe: the driver's watchdog stops the wheels when this loop stalls for
+    ``watchdog_s``; the wheels are stopped the moment the parent dies (the lifeline), while
+    the hub is unreachable, and whenever this process leaves its loop; a robot that fails
+    (its port, its stream) ends the process with the reason reported to the parent.
+    """
+    from feeler.robots import Create2Driver, KinematicRobot, SimulatedCreate2Process
+    from feeler.runtime.hub import HubTimeout
+
     sim = SimulatedCreate2Process(seed=seed) if kind == "pty" else None
     try:
-        robot = KinematicRobot() if kind == "sim" else Create2Driver(sim.port if sim else port)
+        robot = (KinematicRobot() if kind == "sim"
+                 else Create2Driver(sim.port if sim else port, watchdog_s=watchdog_s))
         with robot, HubClient(endpoints) as hub:
+            ctx.on_parent_death(robot.stop)
+            ctx.send({"robot": kind})
             base = BaseBehaviour(behaviour, np.random.default_rng(seed))
-            while not (term[0] or stop.is_set()):
+            while not ctx.should_stop():
                 time.sleep(period_s)
-                base.step(robot, hub, time.monotonic())
+                robot.check()
+                try:
+                    base.step(robot, hub, time.monotonic())
+                except HubTimeout as exc:  # the hub is gone (restarting?): stand still
+                    robot.stop()
+                    logger.warning("base: %s; wheels stopped until it answers", exc)
             robot.stop()
     finally:
         if sim is not None:
@@ -329,15 +358,12 @@ def make_observe(n_object: int, distance_sigma_m: float = 0.005):
     return observe
 
 
-def localize_main(name: str, endpoints: dict, seed: int, period_s: float, stop) -> None:
+def localize_main(name: str, endpoints: dict, seed: int, period_s: float, ctx) -> None:
     """Process entry: build the arena's tables and the filter, run the localisation worker."""
     from feeler.localization import FILTERS, LikelihoodTables, MotionNoise, make_filter
     from feeler.runtime.localize import LocalizationWorker
 
-    term = [False]
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, lambda *_: term.__setitem__(0, True))
-    should_stop = lambda: term[0] or stop.is_set()  # noqa: E731
+    should_stop = ctx.should_stop
     arena = live_arena()
     layout = live_layout()
     tables = LikelihoodTables.from_arena(arena, layout, cell_m=TABLE_CELL_M,
@@ -395,11 +421,57 @@ def _status(t: float, samples: int, n: int, rate: float, label: str, drops: int,
             f"class {label:<14}  dropped {drops}  restarts {restarts}")
 
 
-def run_live(args: argparse.Namespace) -> dict[str, Any]:
-    """Run ``feeler live``; returns the summary (the keys of :data:`SUMMARY_KEYS`)."""
+class _Tally:
+    """What the run has seen so far; :meth:`summary` at any moment (also after a failure)."""
+
+    def __init__(self) -> None:
+        self.latencies: list[float] = []
+        self.n_results = self.samples = self.source_dropped = 0
+        self.n_poses = self.pose_first = self.pose_last = 0
+        self.pub_first = self.pub_last = 0
+        self.t_start: float | None = None
+        self.t_end: float | None = None
+        self.label = "-"
+        self.sup: Supervisor | None = None
+        self.reader: RingReader | None = None
+        self.stats: dict[str, Any] = {}
+        self.bad_seen = 0  # messages the run's own subscriber refused
+
+    def summary(self, status: str = "ok", error: str | None = None) -> dict[str, Any]:
+        lat = self.latencies
+
+        def pct(q: float) -> float | None:
+            return round(float(np.percentile(lat, q)), 3) if lat else None
+
+        end = self.t_end if self.t_end is not None else time.monotonic()
+        reader, sup = self.reader, self.sup
+        lost = reader.lost_samples if reader is not None else 0
+        return {
+            "seconds": round(end - self.t_start, 3) if self.t_start is not None else 0.0,
+            "samples": self.samples,
+            "classifications": self.n_results,
+            # results per second while classifying: the intervals between the first and the
+            # last result, on the worker's clock (when each was published)
+            "classification_rate_hz": _rate(self.n_results, self.pub_first, self.pub_last),
+            "latency_ms_p50": pct(50),
+            "latency_ms_p99": pct(99),
+            "overruns": reader.overruns if reader is not None else 0,
+            "dropped_samples": lost + self.source_dropped,
+            "worker_restarts": sup.restarts if sup is not None else 0,
+            "hub_restarts": sup.hub_restarts if sup is not None else 0,
+            "bad_messages": int(self.stats.get("bad_messages", 0)) + self.bad_seen,
+            "localizations": self.n_poses,
+            "localization_rate_hz": _rate(self.n_poses, self.pose_first, self.pose_last),
+            "status": status,
+            "error": error,
+        }
+
+
+def _check_args(args: argparse.Namespace) -> tuple[str | None, str, HubConfig]:
     if not (isinstance(args.seconds, int | float) and math.isfinite(args.seconds)
             and args.seconds > 0):
         raise ParameterError(f"--seconds must be > 0, got {args.seconds}")
+    check_real("watchdog_s", args.watchdog_s, low=0, low_open=True)
     if args.smooth_switch_rate is not None:
         check_real("smooth_switch_rate", args.smooth_switch_rate, low=0, high=1, low_open=True,
                    high_open=True)
@@ -409,12 +481,30 @@ def run_live(args: argparse.Namespace) -> dict[str, Any]:
     parse_kind(args.source, ("synthetic", "file", "soundcard", "serial"), "source")
     if args.localize is not None:
         check_filter_name(args.localize)
-    hub_cfg = HubConfig(host=args.host, allow_remote=args.allow_remote)
+    hub_cfg = HubConfig(host=args.host, allow_remote=args.allow_remote,
+                        keys=None if args.keys is None else str(args.keys))
     for out in (args.record, args.json):
         if out is not None:
             check_output_file(out)
+    return robot_kind, robot_port, hub_cfg
+
+
+def run_live(args: argparse.Namespace, tally: _Tally | None = None) -> dict[str, Any]:
+    """Run ``feeler live``; returns the summary (the keys of :data:`SUMMARY_KEYS`).
+
+    Raises FeelerError (one line) when a part of the run fails, KeyboardInterrupt on SIGINT or
+    SIGTERM during start-up; ``tally`` then still holds what the run saw.
+    """
+    tally = tally if tally is not None else _Tally()
+    robot_kind, robot_port, hub_cfg = _check_args(args)
     tmp = tempfile.TemporaryDirectory(prefix="feeler-live-")
     with tmp, _StopRequest() as stop, Supervisor() as sup:
+        tally.sup = sup
+
+        def started() -> None:
+            if stop.requested:
+                raise KeyboardInterrupt
+
         if args.model is None:
             model = default_model(args.seed)
             model_path = save_model(Path(tmp.name) / "default.skops", model)
@@ -423,26 +513,35 @@ def run_live(args: argparse.Namespace) -> dict[str, Any]:
         if args.localize is not None:
             check_localize(args.localize, model)
         spec = source_spec(args, model)
+        started()
         endpoints = sup.start_hub(hub_cfg)
         sub = Subscriber(endpoints)  # before the source: its first messages are not missed
-        ring = sup.start_source(spec)
-        reader = RingReader(ring["ring"], stale_s=2.0, start="oldest")
-        sup.start_worker("classifier", str(model_path), period_s=args.period_s,
-                         smooth_switch_rate=args.smooth_switch_rate)
-        if robot_kind is not None:
-            sup.start("base", base_main, (robot_kind, robot_port, endpoints, args.behaviour,
-                                          args.seed, 0.05))
-        if args.localize is not None:
-            sup.start("localizer", localize_main, (args.localize, endpoints, args.seed,
-                                                   LOCALIZE_PERIOD_S), restart=True)
-        rec = McapRecorder(args.record, {"command": " ".join(sys.argv),
-                                         "model": str(args.model or "default")}
-                           ) if args.record else None
+        rec = None
         try:
-            return _loop(args, sup, sub, reader, ring, rec, stop)
+            ring = sup.start_source(spec)
+            started()
+            tally.reader = reader = RingReader(ring["ring"], stale_s=2.0, start="oldest")
+            sup.start_worker("classifier", str(model_path), period_s=args.period_s,
+                             smooth_switch_rate=args.smooth_switch_rate,
+                             paced=not args.as_fast_as_possible)
+            if robot_kind is not None:
+                sup.start_reporting("base", base_main, (
+                    robot_kind, robot_port, endpoints, args.behaviour, args.seed, 0.05,
+                    args.watchdog_s))
+                started()
+            if args.localize is not None:
+                sup.start("localizer", localize_main, (args.localize, endpoints, args.seed,
+                                                       LOCALIZE_PERIOD_S), restart=True)
+            rec = McapRecorder(args.record, {"command": " ".join(sys.argv),
+                                             "model": str(args.model or "default")}
+                               ) if args.record else None
+            _loop(args, sup, sub, reader, ring, rec, stop, tally, model)
+            return tally.summary("interrupted" if stop.requested else "ok")
         finally:
+            tally.t_end = tally.t_end or time.monotonic()
             sub.close()
-            reader.close()
+            if tally.reader is not None:
+                tally.reader.close()
             if rec is not None:
                 rec.close()
 
@@ -454,106 +553,152 @@ def _rate(n: int, first_ns: int, last_ns: int) -> float:
     return round((n - 1) / ((last_ns - first_ns) * 1e-9), 3)
 
 
-def _loop(args, sup, sub, reader, ring, rec, stop) -> dict[str, Any]:
+_WHO = {"base": "the robot base", "source": "the source", "hub": "the hub",
+        "classifier": "the classifier worker", "localizer": "the localisation worker"}
+
+
+def _check_children(sup: Supervisor) -> None:
+    """FeelerError naming the first part of the run that is down for good."""
+    for name in sup.check():
+        raise FeelerError(f"{_WHO.get(name, name)} stopped: {sup.failure(name)}")
+
+
+def _poll_stats(client: HubClient, sup: Supervisor, tally: _Tally) -> None:
+    try:
+        tally.stats = client.stats()
+    except FeelerError:  # a hub that is down is the supervisor's to restart: try later
+        return
+    sup.hub_seed = tally.stats
+
+
+def _take(topic: str, data: dict, tally: _Tally) -> None:
+    """Count one message of the hub's (validated by the subscriber)."""
+    if topic == "result":
+        tally.pub_last = data["published_ns"]
+        if tally.n_results == 0:
+            tally.pub_first = tally.pub_last
+        tally.n_results += 1
+        tally.label = data["label"]
+        tally.latencies.append((data["published_ns"] - data["sample_time_ns"]) * 1e-6)
+    elif topic == "pose":
+        tally.pose_last = data["published_ns"]
+        if tally.n_poses == 0:
+            tally.pose_first = tally.pose_last
+        tally.n_poses += 1
+
+
+def _loop(args, sup, sub, reader, ring, rec, stop, tally: _Tally, model) -> None:
     rate_hz, channels = ring["rate_hz"], ring["channels"]
-    latencies: list[float] = []
-    n_results, samples, source_dropped, label = 0, 0, 0, "-"
     localizing = args.localize is not None
-    n_poses, pose_first, pose_last = 0, 0, 0
-    t_start = None
     seen = {"result": False, "pose": not localizing}  # every worker has published once
     wait_until = time.monotonic() + 60.0  # first result: the workers have started
-    next_status = 0.0
+    next_status = next_stats = 0.0
     tty = sys.stderr.isatty()
     ended_at = None
-    pub_first = pub_last = 0
-    while not stop.requested:
-        now = time.monotonic()
-        if t_start is not None and now - t_start >= args.seconds:
-            break
-        if t_start is None and now > wait_until and ended_at is None:
-            who = "classifier" if not seen["result"] else "localisation"
-            raise ParameterError(f"the {who} worker published nothing within 60 s")
-        try:
-            chunk = reader.read_new()
-        except WriterGone:
-            raise ParameterError(f"the source stopped writing ring {ring['ring']}") from None
-        if chunk is not None and chunk.samples.shape[1]:
-            samples += chunk.samples.shape[1]
-            if rec is not None:
-                rec.write("/samples", {"start_sample": chunk.start, "rate_hz": rate_hz,
-                                       "channels": channels,
-                                       "samples": chunk.samples.tolist()}, time.time_ns())
-        while (m := sub.recv(timeout_s=0.005)) is not None:
-            topic, msg = m
-            data = msg["data"]
-            if topic in seen and t_start is None:
-                seen[topic] = True
-                if all(seen.values()):  # the timed run starts once every worker publishes
-                    t_start = time.monotonic()
-            if topic == "result" and t_start is not None:
-                pub_last = data["published_ns"]
-                if n_results == 0:
-                    pub_first = pub_last
-                n_results += 1
-                label = data["label"]
-                latencies.append((data["published_ns"] - data["sample_time_ns"]) * 1e-6)
-            elif topic == "pose" and t_start is not None:
-                pose_last = data["published_ns"]
-                if n_poses == 0:
-                    pose_first = pose_last
-                n_poses += 1
-            elif topic == "source":
-                source_dropped = data["dropped"]
-                if data.get("final"):
-                    ended_at = time.monotonic()
-            if rec is not None and f"/{topic}" in SCHEMAS:
-                rec.write(f"/{topic}", data, time.time_ns())
-        sup.check()
-        if ended_at is not None and reader.cursor == reader.written:  # a file has ended
-            waited = now - ended_at
-            if (t_start is not None and waited > 2 * args.period_s) or waited > 30.0:
+    final_samples = None
+    window = round(model.window_s * model.rate_hz)
+    hop = max(1, round(args.period_s * model.rate_hz))
+    last_end = 0
+    with sup.client(timeout_s=0.5) as stats_client:
+        while not stop.requested:
+            now = time.monotonic()
+            if tally.t_start is not None and now - tally.t_start >= args.seconds:
                 break
-        if not args.quiet and now >= next_status and t_start is not None:
-            next_status = now + (0.5 if tty else 2.0)
-            el = max(0.0, now - t_start)
-            line = _status(el, samples, n_results, n_results / el if el > 0 else 0.0, label,
-                           reader.lost_samples + source_dropped, sup.restarts)
-            print(("\r" + line) if tty else line, end="" if tty else "\n", file=sys.stderr,
-                  flush=True)
-    seconds = time.monotonic() - t_start if t_start is not None else 0.0
-    if tty and not args.quiet:
-        print(file=sys.stderr)
-    with sup.client(timeout_s=2.0) as c:
-        bad = c.stats()["bad_messages"]
-
-    def pct(q: float) -> float | None:
-        return round(float(np.percentile(latencies, q)), 3) if latencies else None
-
-    return {
-        "seconds": round(seconds, 3),
-        "samples": samples,
-        "classifications": n_results,
-        # results per second while classifying: the intervals between the first and the last
-        # result, on the worker's clock (when each was published)
-        "classification_rate_hz": _rate(n_results, pub_first, pub_last),
-        "latency_ms_p50": pct(50),
-        "latency_ms_p99": pct(99),
-        "overruns": reader.overruns,
-        "dropped_samples": reader.lost_samples + source_dropped,
-        "worker_restarts": sup.restarts,
-        "bad_messages": bad,
-        "localizations": n_poses,
-        "localization_rate_hz": _rate(n_poses, pose_first, pose_last),
-    }
+            if tally.t_start is None and now > wait_until and ended_at is None:
+                who = "classifier" if not seen["result"] else "localisation"
+                raise FeelerError(f"the {who} worker published nothing within 60 s")
+            try:
+                chunk = reader.read_new()
+            except WriterGone:
+                raise FeelerError(f"the source stopped writing ring {ring['ring']}") from None
+            if chunk is not None and chunk.samples.shape[1]:
+                tally.samples += chunk.samples.shape[1]
+                if rec is not None:
+                    rec.write("/samples", {"start_sample": chunk.start, "rate_hz": rate_hz,
+                                           "channels": channels,
+                                           "samples": chunk.samples.tolist()}, time.time_ns())
+            while (m := sub.recv(timeout_s=0.005)) is not None:
+                topic, msg = m
+                data = msg["data"]
+                if topic in seen and tally.t_start is None:
+                    seen[topic] = True
+                    if all(seen.values()):  # the timed run starts once every worker publishes
+                        tally.t_start = time.monotonic()
+                if tally.t_start is not None and topic in ("result", "pose"):
+                    _take(topic, data, tally)
+                    if topic == "result":
+                        last_end = max(last_end, data["end_sample"])
+                elif topic == "source":
+                    tally.source_dropped = data["dropped"]
+                    if data.get("final"):
+                        ended_at = time.monotonic()
+                        final_samples = data["samples"]
+                if rec is not None and f"/{topic}" in SCHEMAS:
+                    rec.write(f"/{topic}", data, time.time_ns())
+            tally.bad_seen = sub.bad
+            _check_children(sup)
+            if now >= next_stats:
+                next_stats = now + 1.0
+                _poll_stats(stats_client, sup, tally)
+            if ended_at is not None and reader.cursor == reader.written:  # a file has ended
+                waited = now - ended_at
+                if args.as_fast_as_possible:  # every window of the file has been scored
+                    if last_end + hop > final_samples or final_samples < window:
+                        break
+                    if waited > 30.0:
+                        raise FeelerError(f"the classifier scored the file up to sample "
+                                          f"{last_end} of {final_samples} within 30 s")
+                elif (tally.t_start is not None and waited > 2 * args.period_s) or waited > 30:
+                    break
+            if not args.quiet and now >= next_status and tally.t_start is not None:
+                next_status = now + (0.5 if tty else 2.0)
+                el = max(0.0, now - tally.t_start)
+                line = _status(el, tally.samples, tally.n_results,
+                               tally.n_results / el if el > 0 else 0.0, tally.label,
+                               reader.lost_samples + tally.source_dropped, sup.restarts)
+                print(("\r" + line) if tty else line, end="" if tty else "\n",
+                      file=sys.stderr, flush=True)
+        tally.t_end = time.monotonic()
+        if tty and not args.quiet:
+            print(file=sys.stderr)
+        stats_client.timeout_ms = 2000
+        _poll_stats(stats_client, sup, tally)
 
 
 def cmd_live(args: argparse.Namespace) -> int:
-    summary = run_live(args)
+    """Run (or, with ``--make-keys``, make a key directory), then write the summary whatever
+    happened: after a failure it holds the reason (``status`` "error", ``error``) and the
+    error propagates as one line (exit 2); after SIGINT or SIGTERM ``status`` is
+    "interrupted" and the exit status 130."""
+    from feeler.cli.main import EXIT_INTERRUPTED
+
+    if args.make_keys is not None:
+        from feeler.runtime.access import make_keys
+
+        print(make_keys(args.make_keys))
+        return 0
+    tally = _Tally()
+    try:
+        summary = run_live(args, tally)
+    except FeelerError as exc:
+        if tally.sup is not None:  # the run had started: its summary says why it ended
+            _write_summary(args, tally.summary("error", str(exc)))
+        raise
+    except KeyboardInterrupt:
+        if tally.sup is not None:
+            _write_summary(args, tally.summary("interrupted"))
+        raise
+    _write_summary(args, summary)
+    if summary["status"] == "interrupted":
+        print("feeler: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return 0
+
+
+def _write_summary(args: argparse.Namespace, summary: dict[str, Any]) -> None:
     if args.json is not None:
         from feeler.experiments.record import with_provenance
 
         write_json(with_provenance(summary, args.seed), args.json)
     else:
         print(json.dumps(summary, indent=2))
-    return 0

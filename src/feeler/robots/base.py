@@ -165,10 +165,12 @@ class Robot(abc.ABC):
     def heartbeat(self) -> None:
         """Tell the robot's drive watchdog, if it has one, that its controller is alive
         (keep the wheel speeds for another deadline); nothing by default."""
+        return None
 
     def check(self) -> None:
         """Raise :class:`~feeler.errors.FeelerError` if the robot can no longer be driven
         safely (a failed port, a silent robot); nothing by default."""
+        return None
 
     @abc.abstractmethod
     def odometry(self) -> Odometry:

@@ -425,7 +425,8 @@ class SimulatedCreate2Process:
     """A :class:`SimulatedCreate2` in its own process, stopped and reaped on :meth:`close`.
 
     The child exits when its standard input closes, so it also goes away if this process
-    dies. Use it as a context manager; :attr:`port` is the pseudo-terminal to open.
+    dies; it runs in its own session, so a Ctrl-C in the terminal reaches only its owner.
+    Use it as a context manager; :attr:`port` is the pseudo-terminal to open.
 
     Parameters
     ----------
@@ -454,7 +455,10 @@ class SimulatedCreate2Process:
                "--speedup", repr(check_real("speedup", speedup, low=0, low_open=True))]
         if record is not None:
             cmd += ["--record", os.fspath(record)]
-        self.process = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        # its own session: a Ctrl-C in the terminal stops the owner, which then closes the
+        # simulator in order (a simulator that vanished first would fail the owner's port)
+        self.process = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                        start_new_session=True)
         ready, _, _ = select.select([self.process.stdout], [], [], start_timeout_s)
         line = self.process.stdout.readline().decode().strip() if ready else ""
         if not line:
