@@ -13,6 +13,13 @@ The file is written under a temporary name and renamed into place by :meth:`Mcap
 after the MCAP summary and footer are written, so a path either holds a complete recording or
 nothing. The caller makes sure a signal cannot interrupt a write half way (``feeler live``
 turns SIGINT and SIGTERM into a stop request handled between messages).
+
+If the recording process dies without closing (``kill -9``, the OOM killer, a power cut of the
+process), the temporary ``.<name>.*.part`` file stays beside the path: the current chunk is
+closed and handed to the operating system at least every ``flush_s`` (1 s), so the file holds
+every message up to its last completed chunk, without the summary and footer. Such a file is
+read from its start (:func:`feeler.signals.read_mcap`, ``feeler dataset info``, Foxglove);
+what is lost is the last ``flush_s`` of messages and the summary's index and statistics.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ import contextlib
 import json
 import os
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -78,9 +86,12 @@ class McapRecorder:
         The final file; written as ``.<name>.*.part`` beside it until :meth:`close`.
     metadata : dict of str to str, optional
         Stored as an MCAP metadata record named ``feeler``.
+    flush_s : float, default=1.0
+        Close the current chunk and write it out at least this often (what a crash loses).
     """
 
-    def __init__(self, path: str | os.PathLike, metadata: dict[str, str] | None = None) -> None:
+    def __init__(self, path: str | os.PathLike, metadata: dict[str, str] | None = None, *,
+                 flush_s: float = 1.0) -> None:
         self.path = check_output_file(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".part",
@@ -99,6 +110,9 @@ class McapRecorder:
         if metadata:
             self._w.add_metadata("feeler", {str(k): str(v) for k, v in metadata.items()})
         self.messages = 0
+        self.flush_s = flush_s
+        self._flushed = time.monotonic()
+        self._w.flush()  # the header, schemas and channels are on disk before any message
         self._closed = False
 
     def write(self, topic: str, data: dict[str, Any], log_time_ns: int) -> None:
@@ -107,6 +121,10 @@ class McapRecorder:
                             publish_time=int(log_time_ns), sequence=self.messages,
                             data=json.dumps(data, separators=(",", ":")).encode())
         self.messages += 1
+        now = time.monotonic()
+        if now - self._flushed >= self.flush_s:
+            self._flushed = now
+            self._w.flush()  # the chunk so far is complete on disk
 
     def close(self) -> Path:
         """Write the summary and footer, then rename the file into place."""
