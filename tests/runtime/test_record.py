@@ -63,3 +63,30 @@ def test_gaps_and_foreign_files_are_refused(tmp_path, rng):
     junk.write_bytes(b"not an mcap file at all")
     with pytest.raises(DataError, match="not a readable"):
         read_mcap(junk)
+
+
+def test_a_recorder_killed_mid_run_leaves_a_file_readable_up_to_its_last_chunk(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    script = f"""
+import os, signal, time
+from feeler.runtime.record import McapRecorder
+r = McapRecorder({str(tmp_path / 'run.mcap')!r}, flush_s=0.05)
+for k in range(100):
+    r.write("/samples", {{"start_sample": 10 * k, "rate_hz": 100.0, "channels": ["a"],
+                          "samples": [[float(k)] * 10]}}, time.time_ns())
+    time.sleep(0.005)
+os.kill(os.getpid(), signal.SIGKILL)
+"""
+    proc = subprocess.run([sys.executable, "-c", script], timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    assert not (tmp_path / "run.mcap").exists()
+    (part,) = tmp_path.glob(".run.mcap.*.part")
+    rec = read_mcap(part.rename(tmp_path / "crashed.mcap"))
+    assert rec.metadata["truncated"] is True
+    # everything up to the last chunk, in order, from the first sample; at most the last
+    # 0.05 s of messages (the open chunk) lost
+    assert 500 <= rec.n_samples <= 1000 and rec.n_samples % 10 == 0
+    np.testing.assert_array_equal(rec.samples[0], np.repeat(np.arange(rec.n_samples // 10), 10))

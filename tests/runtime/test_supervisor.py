@@ -77,3 +77,111 @@ def test_a_source_that_cannot_open_is_a_clear_error():
         sup.start_source(spec)
     with pytest.raises(ParameterError, match="unknown source kind"):
         SourceSpec("camera")
+
+
+# -- faults: a parent killed, a hub killed, a child that keeps dying ------------------------
+
+
+def _alive(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie waiting for its reaper counts as gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def _boom(ctx):
+    raise RuntimeError("boom")
+
+
+def test_a_child_that_keeps_dying_stays_down_with_its_reason():
+    with Supervisor(max_restarts=2, restart_window_s=30.0) as sup:
+        sup.start("flaky", _boom, restart=True)
+        deadline = time.monotonic() + 30
+        down: list[str] = []
+        while not down and time.monotonic() < deadline:
+            down = sup.check()
+            time.sleep(0.02)
+        assert down == ["flaky"] and sup.restarts == 2
+        assert sup.failure("flaky") == ("flaky keeps dying (3 times within 30 s; last: "
+                                        "RuntimeError: boom)")
+        assert sup.process("flaky").exitcode == 3  # reported, no traceback
+
+
+def test_a_killed_hub_is_restarted_on_its_endpoints_with_its_counters():
+    with Supervisor() as sup:
+        endpoints = sup.start_hub()
+        with sup.client(timeout_s=2.0) as c:
+            c.publish("odometry", {"dx_m": 0.0, "dy_m": 0.0, "dtheta_rad": 1e308})
+            c.send_odometry(0.01, 0.0, 0.0)
+            deadline = time.monotonic() + 10
+            while c.stats()["odometry_updates"] < 1 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            sup.hub_seed = c.stats()
+            assert sup.hub_seed["bad_messages"] == 1
+            old = sup.process("hub").pid
+            os.kill(old, signal.SIGKILL)
+            while sup.hub_restarts == 0 and time.monotonic() < deadline:
+                assert sup.check() == []
+                time.sleep(0.02)
+            assert sup.process("hub").pid != old and sup.endpoints == endpoints
+            stats = c.stats()  # the same client, the same addresses: the new hub answers
+        assert stats["restarts"] == 1 and stats["bad_messages"] == 1
+        assert stats["received"] == {"odometry": 1}
+
+
+def test_children_stop_within_a_second_of_the_parent_being_killed(tmp_path, rng):
+    """The parent is a real process killed with SIGKILL: nothing can run in it afterwards."""
+    import json
+    import subprocess
+    import sys
+
+    script = f"""
+import json, os, signal, sys
+import numpy as np
+from feeler.runtime.supervisor import SourceSpec, Supervisor
+from feeler.signals import Recording
+rec = Recording(np.zeros((2, 4000)), 2000.0, channels=("wx", "wy"))
+sup = Supervisor()
+sup.start_hub()
+ring = sup.start_source(SourceSpec("recording", {{"recording": rec, "loop": True}},
+                                   capacity_s=1.0))
+sup.start_worker("classifier", {str(model_file_path(tmp_path, rng))!r}, period_s=0.05)
+pids = [sup.process(n).pid for n in ("hub", "source", "classifier")]
+print(json.dumps({{"pids": pids, "ring": ring["ring"]}}), flush=True)
+sys.stdin.read()
+"""
+    proc = subprocess.Popen([sys.executable, "-c", script], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        info = json.loads(proc.stdout.readline())
+        assert info["ring"] in feeler_segments() and all(map(_alive, info["pids"]))
+        time.sleep(0.5)  # running
+        proc.kill()
+        proc.wait(10)
+        t0 = time.monotonic()
+        while any(map(_alive, info["pids"])) and time.monotonic() - t0 < 5:
+            time.sleep(0.01)
+        gone_after = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert not any(map(_alive, info["pids"]))
+    assert gone_after < 1.0
+    err = proc.stderr.read()
+    assert "Traceback" not in err
+    t1 = time.monotonic()  # the source unlinked its ring on the way out
+    while info["ring"] in feeler_segments() and time.monotonic() - t1 < 2:
+        time.sleep(0.01)
+    assert info["ring"] not in feeler_segments()
+
+
+def model_file_path(tmp_path, rng):
+    X = np.concatenate([rng.normal(0, 1, (20, 2, 200)), rng.normal(0, 3, (20, 2, 200))])
+    y = np.repeat(["vinyl", "rough_carpet"], 20)
+    nb = StationaryNaiveBayes(n_bins=16).fit(X, y)
+    tm = TrainedModel(nb, window_s=0.1, rate_hz=2000.0, channels=("wx", "wy"),
+                      classes=tuple(nb.classes_))
+    return save_model(tmp_path / "nb2.skops", tm)

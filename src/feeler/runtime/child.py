@@ -81,6 +81,7 @@ class ChildContext:
 
     def enter(self) -> ChildContext:
         """Install the signal handlers and start watching the lifeline (call it first)."""
+        _set_process_name(_name())
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, lambda *_: setattr(self, "_term", True))
         threading.Thread(target=self._watch, name="feeler-lifeline", daemon=True).start()
@@ -121,6 +122,16 @@ class ChildContext:
     def fail(self, message: str) -> None:
         """Tell the parent why this child gives up (one line)."""
         self.send({"error": message})
+
+
+def _set_process_name(name: str) -> None:
+    """Show ``name`` (``feeler-hub``, ``feeler-base``...) in ``ps`` and ``top`` (Linux)."""
+    import ctypes
+    import sys
+
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None).prctl(15, name.encode()[:15], 0, 0, 0)  # PR_SET_NAME
 
 
 def _name() -> str:

@@ -189,6 +189,7 @@ class RingWriter:
         h[_HEARTBEAT_NS] = h[_COMMIT_NS] = time.monotonic_ns()
         h[_MAGIC] = MAGIC  # last: a reader sees a complete header or refuses the segment
         self.written = 0
+        self._unlinked = False
         atexit.register(self.close)
 
     def write(self, block) -> int:
@@ -229,17 +230,27 @@ class RingWriter:
         if self._shm is not None:
             self._hdr[_HEARTBEAT_NS] = time.monotonic_ns()
 
+    def unlink(self) -> None:
+        """Remove the segment's name now (safe from any thread, even during a write): readers
+        already attached keep reading what is there and are told the writer closed; nothing
+        new can attach. :meth:`close` still unmaps it."""
+        shm = self._shm
+        if shm is None or self._unlinked:
+            return
+        self._unlinked = True
+        self._hdr[_CLOSED] = 1
+        with contextlib.suppress(FileNotFoundError):
+            shm.unlink()
+
     def close(self) -> None:
         """Mark the ring closed for readers and unlink the segment (idempotent)."""
+        self.unlink()
         shm, self._shm = self._shm, None
         if shm is None:
             return
         atexit.unregister(self.close)
-        self._hdr[_CLOSED] = 1
         del self._hdr, self._data
         shm.close()
-        with contextlib.suppress(FileNotFoundError):
-            shm.unlink()
 
     def __enter__(self) -> RingWriter:
         return self

@@ -97,7 +97,7 @@ def source_main(spec: SourceSpec, endpoints: dict | None, ctx: ChildContext) -> 
     client = HubClient(endpoints) if endpoints else None
     try:
         with RingWriter(len(src.channels), cap, dtype=src.dtype, rate_hz=src.rate_hz) as w:
-            ctx.on_parent_death(w.close)
+            ctx.on_parent_death(w.unlink)
             ctx.send({"ring": w.name, "channels": list(src.channels), "rate_hz": src.rate_hz,
                       "capacity": cap, "dtype": src.dtype})
             next_status = time.monotonic()

@@ -101,7 +101,7 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
                 elif float(d["rate_hz"]) != rate or tuple(d["channels"]) != channels:
                     raise DataError(f"{p}: {topic} blocks disagree on rate or channels")
                 blocks.append((int(d["start_sample"]), np.asarray(d["samples"], dtype=float)))
-    except (McapError, OSError, ValueError, KeyError) as exc:
+    except (McapError, OSError, ValueError, KeyError, struct.error) as exc:
         if isinstance(exc, DataError):
             raise
         raise DataError(f"{p}: not a readable feeler MCAP recording ({exc})") from None
@@ -137,7 +137,7 @@ def _messages(fh, topic: str, info: dict[str, str]):
     try:
         reader = make_reader(fh)
         complete = reader.get_summary() is not None
-    except (McapError, ValueError, EOFError):
+    except (McapError, ValueError, EOFError, struct.error):
         complete = False
     if complete:
         for _, _, msg in reader.iter_messages(topics=[topic]):
@@ -149,17 +149,21 @@ def _messages(fh, topic: str, info: dict[str, str]):
     fh.seek(0)
     ids: set[int] = set()
     records = StreamReader(fh).records
+    found = 0
     while True:
         try:
             record = next(records)
         except StopIteration:
             return
-        except (McapError, ValueError, EOFError, struct.error):  # the cut-off tail
-            info["_truncated"] = "1"
+        except (McapError, ValueError, EOFError, struct.error):
+            if not found:  # nothing readable before the damage: not a recording
+                raise
+            info["_truncated"] = "1"  # the cut-off tail
             return
         if isinstance(record, Channel) and record.topic == topic:
             ids.add(record.id)
         elif isinstance(record, Message) and record.channel_id in ids:
+            found += 1
             yield record.data
         elif isinstance(record, Metadata) and record.name == "feeler":
             info.update(record.metadata)
