@@ -20,9 +20,12 @@ down, and :meth:`Supervisor.check` names it.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import logging
 import math
 import multiprocessing
+import shutil
+import tempfile
 import time
 from collections import deque
 from collections.abc import Callable
@@ -31,7 +34,7 @@ from typing import Any
 
 from feeler.errors import FeelerError, ParameterError
 from feeler.runtime.child import ChildContext, run_child
-from feeler.runtime.hub import Hub, HubClient, HubConfig
+from feeler.runtime.hub import Hub, HubClient, HubConfig, runtime_dir
 from feeler.runtime.ring import RingWriter, discard_segment
 from feeler.runtime.sources import RecordingSource, SerialSource, SoundcardSource
 from feeler.runtime.worker import ClassifierWorker, WorkerConfig
@@ -203,6 +206,7 @@ class Supervisor:
         self.ring: dict | None = None
         self.hub_seed: dict | None = None
         self._hub_config: HubConfig | None = None
+        self._ipc_dir: str | None = None
         self.stopping = False
 
     @property
@@ -267,10 +271,14 @@ class Supervisor:
 
     def start_hub(self, config: HubConfig | None = None) -> dict:
         """Start the hub; returns (and keeps) its endpoints. A hub that dies is restarted on
-        the same endpoints."""
-        self.endpoints = self.start_reporting("hub", hub_main, (config or HubConfig(), None),
-                                              restart=True)
-        self._hub_config = (config or HubConfig()).pinned(self.endpoints)
+        the same endpoints. Its private ``ipc://`` directory (the default) belongs to the
+        supervisor, which removes it on :meth:`stop`."""
+        cfg = config or HubConfig()
+        if cfg.host is None and cfg.ipc_dir is None:
+            self._ipc_dir = tempfile.mkdtemp(prefix="feeler-hub-", dir=runtime_dir())
+            cfg = dataclasses.replace(cfg, ipc_dir=self._ipc_dir)
+        self.endpoints = self.start_reporting("hub", hub_main, (cfg, None), restart=True)
+        self._hub_config = cfg.pinned(self.endpoints)
         return self.endpoints
 
     def start_source(self, spec: SourceSpec) -> dict:
@@ -391,6 +399,8 @@ class Supervisor:
                                    self.ring["ring"])
         for end in (self._lifeline_w, self._lifeline_r):
             end.close()
+        if self._ipc_dir is not None:
+            shutil.rmtree(self._ipc_dir, ignore_errors=True)
 
     def __enter__(self) -> Supervisor:
         return self
