@@ -83,13 +83,15 @@ def test_a_file_replayed_as_fast_as_possible_arrives_whole(tmp_path):
     from feeler.signals import write_npz
     from feeler.synth import whisker_brush_recording
 
-    path = write_npz(tmp_path / "vinyl.npz", whisker_brush_recording("vinyl", 2.0, rng=1))
+    # 12 s: longer than the 10 s ring of a paced run
+    path = write_npz(tmp_path / "vinyl.npz", whisker_brush_recording("vinyl", 12.0, rng=1))
     out = tmp_path / "s.json"
     assert main(["live", "--source", f"file:{path}", "--as-fast-as-possible", "--quiet",
                  "--json", str(out)]) == 0
     s = json.loads(out.read_text())
-    assert s["samples"] == 4000 and s["dropped_samples"] == 0 and s["overruns"] == 0
-    assert s["classifications"] >= 1
+    assert s["samples"] == 24000 and s["dropped_samples"] == 0 and s["overruns"] == 0
+    # every 0.1 s window of the 12 s file, one per --period-s of sensor time: 120
+    assert s["classifications"] == 120 and s["status"] == "ok"
 
 
 def test_ctrl_c_while_recording_is_one_line_exit_130_and_a_complete_recording(tmp_path):
