@@ -122,9 +122,9 @@ def ring_run(slots: int, paced: bool) -> dict:
 
 
 def _hub_server(q, stop):
-    from feeler.runtime.hub import Hub
+    from feeler.runtime.hub import Hub, HubConfig
 
-    with Hub() as h:
+    with Hub(HubConfig(host="127.0.0.1")) as h:  # TCP loopback, as the echo servers
         q.put(h.endpoints.as_dict())
         h.serve(stop.is_set, poll_ms=20)
 

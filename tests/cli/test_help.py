@@ -78,3 +78,26 @@ def test_argparse_errors_are_one_feeler_error_line(capsys):
     err = capsys.readouterr().err
     errors = [ln for ln in err.splitlines() if ln.startswith("feeler: error:")]
     assert errors == ["feeler: error: evaluate: argument --window-s: invalid float value: 'one'"]
+
+
+def test_the_command_table_lists_every_command_with_its_own_summary():
+    from feeler.cli.main import COMMANDS
+
+    full = build_parser()
+    (action,) = [a for a in full._actions if isinstance(a, argparse._SubParsersAction)]
+    summaries = {a.dest: a.help for a in action._choices_actions}
+    assert list(summaries) == list(COMMANDS)
+    assert summaries == {name: summary for name, (_, summary) in COMMANDS.items()}
+
+
+def test_version_and_the_command_list_import_no_command_module():
+    import subprocess
+    import sys
+
+    code = ("import sys; from feeler.cli.main import main; main(['--version']); "
+            "print(sorted(m for m in sys.modules if m.startswith('feeler.cli.') "
+            "or m in ('numpy', 'sklearn')), file=sys.stderr)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60)
+    assert out.stdout.startswith("feeler ")
+    assert out.stderr.strip() == "['feeler.cli.main']"

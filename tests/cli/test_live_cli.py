@@ -20,7 +20,11 @@ from feeler.signals.mcap import read_mcap
 
 
 def rings() -> set[str]:
-    return {p.name for p in Path("/dev/shm").glob("feeler_ring_*")}
+    """Rings left behind: their writer (pid in the name) is gone. A ring with a live writer is
+    a running process's, perhaps another test run's on this shared machine; the tests check
+    their own runs' processes are gone before they look."""
+    return {p.name for p in Path("/dev/shm").glob("feeler_ring_*")
+            if not Path(f"/proc/{p.name.split('_')[2]}").exists()}
 
 
 @pytest.mark.parametrize(
@@ -42,7 +46,7 @@ def test_bad_input_is_a_clear_error_with_exit_status_2(argv, message, capsys):
     before = rings()
     assert main(["live", *argv]) == 2
     assert message in capsys.readouterr().err
-    assert rings() == before and not multiprocessing.active_children()
+    assert rings() <= before and not multiprocessing.active_children()
 
 
 def test_a_short_run_on_the_kinematic_robot_records_and_summarises(tmp_path, capsys):
@@ -76,7 +80,7 @@ def test_a_short_run_on_the_kinematic_robot_records_and_summarises(tmp_path, cap
     recording = read_mcap(rec)
     assert recording.channels == ("wx", "wy") and recording.rate_hz == 2000.0
     assert recording.n_samples >= s["samples"]
-    assert rings() == before and not multiprocessing.active_children()
+    assert rings() <= before and not multiprocessing.active_children()
 
 
 def test_a_file_replayed_as_fast_as_possible_arrives_whole(tmp_path):
@@ -125,7 +129,7 @@ def test_ctrl_c_while_recording_is_one_line_exit_130_and_a_complete_recording(tm
     recording = read_mcap(rec)  # the summary and footer were written: a complete file
     assert recording.n_samples > 0
     assert not list(tmp_path.glob(".run.mcap.*.part"))
-    assert rings() == before
+    assert rings() <= before
 
 
 # -- the base's behaviours, on the pty robot through the real driver -------------------------
@@ -181,7 +185,7 @@ def _wheels(sim, n_before):
 def test_explore_backs_off_and_turns_on_a_bump(pty_base):
     import numpy as np
 
-    from feeler.cli.live import BaseBehaviour
+    from feeler.cli.live_run import BaseBehaviour
 
     sim, robot, hub, client = pty_base
     base = BaseBehaviour("explore", np.random.default_rng(0))
@@ -209,7 +213,8 @@ def test_explore_backs_off_and_turns_on_a_bump(pty_base):
 def test_transition_stops_the_robot_at_the_confirmed_terrain_change(pty_base):
     import numpy as np
 
-    from feeler.cli.live import CONFIRM_RESULTS, BaseBehaviour
+    from feeler.cli.live import CONFIRM_RESULTS
+    from feeler.cli.live_run import BaseBehaviour
 
     sim, robot, hub, client = pty_base
     base = BaseBehaviour("transition", np.random.default_rng(0))
@@ -245,7 +250,7 @@ def localized_run(tmp_path_factory):
     code = main(["live", "--robot", "pty", "--behaviour", "explore", "--localize", "particle",
                  "--seconds", "3", "--quiet", "--json", str(out), "--record", str(rec)])
     assert code == 0
-    assert rings() == before and not multiprocessing.active_children()
+    assert rings() <= before and not multiprocessing.active_children()
     return json.loads(out.read_text()), rec
 
 

@@ -29,8 +29,16 @@ from feeler.signals.mcap import read_mcap
 STOP = bytes([145, 0, 0, 0, 0])  # Drive Direct 0, 0
 
 
-def rings() -> set[str]:
+def all_rings() -> set[str]:
     return {p.name for p in Path("/dev/shm").glob("feeler_ring_*")}
+
+
+def rings() -> set[str]:
+    """Rings left behind: their writer (pid in the name) is gone. A ring with a live writer is
+    a running process's, perhaps another test run's on this shared machine; the tests check
+    their own runs' processes are gone before they look."""
+    return {p.name for p in Path("/dev/shm").glob("feeler_ring_*")
+            if not Path(f"/proc/{p.name.split('_')[2]}").exists()}
 
 
 def _alive(pid: int) -> bool:
@@ -114,7 +122,7 @@ def _reap(proc: subprocess.Popen) -> None:
 
 def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_path, env):
     """The issue's first fault: ``kill -9`` of ``feeler live`` while the robot explores."""
-    before = rings()
+    before = all_rings()
     rec, out = tmp_path / "run.mcap", tmp_path / "s.json"
     with SimulatedCreate2() as sim:
         proc = _start(["--robot", f"serial:{sim.port}", "--behaviour", "explore", "--seconds",
@@ -125,7 +133,8 @@ def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_pa
             kids = descendants(proc.pid)
             names = {"feeler-hub", "feeler-source", "feeler-classifier", "feeler-base"}
             assert {n[:15] for n in names} <= set(kids.values())  # (15 characters at most)
-            new_rings = rings() - before
+            new_rings = {r for r in all_rings() - before
+                         if int(r.split("_")[2]) in kids}  # the run's own
             assert len(new_rings) == 1
             time.sleep(1.5)  # a chunk or more recorded
             os.kill(proc.pid, signal.SIGKILL)
@@ -136,7 +145,7 @@ def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_pa
             gone_s = time.monotonic() - t0
             left = {p: n for p, n in kids.items() if _alive(p)}
             assert not left and gone_s < 2.0, f"still running after {gone_s:.2f} s: {left}"
-            _until(lambda: not (rings() & new_rings), 2.0)
+            _until(lambda: not (all_rings() & new_rings), 2.0)
             # the base's last words reached the robot: zero wheel speeds, and it stands still
             assert sim.commands()[-1][1] in (STOP, bytes([173]), bytes([150, 0]))
             assert STOP in [c for _, c in sim.commands()[-3:]]
@@ -229,7 +238,7 @@ def test_an_unopenable_robot_port_is_one_line_exit_2_and_a_summary(tmp_path, cap
     assert "'/dev/ttyNOPE' cannot be opened" in lines[-1]
     s = json.loads(out.read_text())
     assert s["status"] == "error" and "/dev/ttyNOPE" in s["error"]
-    assert rings() == before and not multiprocessing.active_children()
+    assert rings() <= before and not multiprocessing.active_children()
 
 
 def test_a_robot_that_stops_answering_ends_the_run_with_its_reason(tmp_path, capsys):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import multiprocessing
+import os
 import time
 from multiprocessing import resource_tracker
 from pathlib import Path
@@ -12,9 +13,34 @@ import pytest
 SHM = Path("/dev/shm")
 
 
+def _ours(name: str) -> bool:
+    """A ring whose writer is this process, one of its children, or dead (a leak) — not one
+    of another process's on a machine shared with other test runs."""
+    try:
+        pid = int(name.split("_")[2])
+    except (IndexError, ValueError):
+        return True
+    if pid == os.getpid():
+        return True
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return True  # the writer is gone: a leftover
+    while pid > 1:
+        try:
+            pid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            return False
+        if pid == os.getpid():
+            return True
+    return stat.rsplit(")", 1)[1].split()[0] == "Z"
+
+
 def feeler_segments() -> set[str]:
-    """Names of the feeler sample rings currently in /dev/shm."""
-    return {p.name for p in SHM.glob("feeler_ring_*")} if SHM.is_dir() else set()
+    """Names of the feeler sample rings of this test run currently in /dev/shm."""
+    if not SHM.is_dir():
+        return set()
+    return {p.name for p in SHM.glob("feeler_ring_*") if _ours(p.name)}
 
 
 @pytest.fixture(autouse=True, scope="session")

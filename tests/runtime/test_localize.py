@@ -62,7 +62,9 @@ def publish(client, hub, topic, data):
 def result(start, loglik=(0.0, -30.0, -30.0)):
     return {"worker": "classifier", "classes": list(TEXTURES), "loglik": list(loglik),
             "label": TEXTURES[int(np.argmax(loglik))], "start_sample": start,
-            "end_sample": start + 200, "end_s": (start + 200) / 2000.0, "seq": start}
+            "end_sample": start + 200, "start_s": start / 2000.0,
+            "end_s": (start + 200) / 2000.0, "sample_time_ns": 1, "published_ns": 2,
+            "seq": start}
 
 
 def observe_two_floor(res, contact):

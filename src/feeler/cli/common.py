@@ -1,4 +1,9 @@
-"""Options and helpers shared by the subcommands: data loading, progress bars, JSON output."""
+"""Options and helpers shared by the subcommands: data loading, progress bars, JSON output.
+
+Light to import (the standard library and feeler's own small modules): every command's
+``--help`` imports it. What loading data, progress bars and compute backends need is imported
+where they are used.
+"""
 
 from __future__ import annotations
 
@@ -8,15 +13,14 @@ import json
 import sys
 import textwrap
 from collections.abc import Iterator, Sequence
-from typing import Any
-
-from tqdm import tqdm
+from typing import TYPE_CHECKING, Any
 
 from feeler._files import json_default, write_json
 from feeler._validation import check_int, check_real
 from feeler.errors import DataError
-from feeler.evaluation import compute_backend
-from feeler.signals import Dataset, load_dataset
+
+if TYPE_CHECKING:
+    from feeler.signals import Dataset
 
 FORMATS = ("auto", "folder", "borealtc")
 
@@ -144,6 +148,8 @@ def _csv_list(text: str) -> list[str]:
 def load(args: argparse.Namespace) -> Dataset:
     """The dataset of ``--data`` with ``--format``, ``--channels``, ``--rate-hz``, ``--topic``
     and ``--resample-hz``."""
+    from feeler.signals import load_dataset
+
     return load_dataset(
         args.data, format=args.format, channels=args.channels, rate_hz=args.rate_hz,
         topics=args.topics, resample_hz=args.resample_hz,
@@ -152,6 +158,8 @@ def load(args: argparse.Namespace) -> Dataset:
 
 @contextlib.contextmanager
 def backend(args: argparse.Namespace) -> Iterator[dict[str, Any]]:
+    from feeler.evaluation import compute_backend
+
     with compute_backend(dask=args.dask, dask_local=args.dask_local, n_jobs=args.jobs) as info:
         yield info
 
@@ -162,6 +170,8 @@ def progress(total: int, desc: str, *, enabled: bool = True) -> Iterator[Any]:
     if not enabled:
         yield lambda n=1: None
         return
+    from tqdm import tqdm
+
     with tqdm(total=total, desc=desc, file=sys.stderr, leave=False, dynamic_ncols=True) as bar:
         yield bar.update
 

@@ -1,8 +1,10 @@
 """Argument parsing and dispatch for the ``feeler`` command.
 
-Only the standard library is imported when this module loads. The subcommand modules (and
-with them numpy, scikit-learn, matplotlib: most of a second) are imported inside :func:`main`,
-where Ctrl-C ends the command with one line instead of a traceback.
+Only the standard library is imported when this module loads, and :func:`main` imports only
+the module of the command it runs (:data:`COMMANDS`): ``feeler --version`` and ``feeler
+--help`` import none (the list of commands and their summaries is in :data:`COMMANDS`), and a
+command's module, with numpy, scikit-learn, matplotlib, is imported inside :func:`main`, where
+Ctrl-C ends the command with one line instead of a traceback.
 
 Every error ends the same way: one line ``feeler: error: …`` on stderr and exit status 2 —
 bad options (argparse), bad input (:class:`~feeler.errors.FeelerError`) and files that cannot
@@ -22,7 +24,7 @@ from collections.abc import Sequence
 from feeler import __version__
 from feeler.errors import FeelerError
 
-__all__ = ["HelpFormatter", "Parser", "build_parser", "main"]
+__all__ = ["COMMANDS", "HelpFormatter", "Parser", "build_parser", "main"]
 
 #: Exit statuses: success, a lost robot (``sim contour``), bad input, Ctrl-C.
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -61,9 +63,41 @@ class Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"feeler: error: {f'{where}: ' if where else ''}{message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``feeler`` parser with every subcommand (imports the subcommand modules)."""
-    from feeler.cli import cluster, data, learn, live, reproduce, results, sim, whisker
+#: Every command: the module of :mod:`feeler.cli` that registers it, and its one-line
+#: summary (as its ``register`` gives it; ``tests/cli/test_help.py`` checks they agree).
+COMMANDS: dict[str, tuple[str, str]] = {
+    "reproduce": ("reproduce", "reproduce a paper's experiments and write a report"),
+    "dataset": ("data", "make, inspect or convert datasets"),
+    "features": ("data", "export one row of features per window as CSV"),
+    "evaluate": ("learn", "repeated train/test evaluation of a model on a dataset"),
+    "train": ("learn", "train a model on a whole dataset and save it (.skops)"),
+    "classify": ("learn", "classify the windows of a recording with a saved model"),
+    "sim": ("sim", "simulations with plots and metrics"),
+    "whisker": ("whisker", "whisker experiments (CrunchBot, TAROS 2011)"),
+    "cluster": ("cluster", "cluster a sequence of windows without labels and score it "
+                "against the truth"),
+    "live": ("live", "classify a sensor stream in real time (ring, workers, hub, robot)"),
+    "results": ("results", "rebuild the records behind the README's numbers, then its result "
+                "blocks"),
+}
+
+
+def _command_of(argv: Sequence[str]) -> str | None:
+    """The command ``argv`` names (its first word that is not an option), if it is one."""
+    word = next((a for a in argv if not a.startswith("-")), None)
+    return word if word in COMMANDS else None
+
+
+def build_parser(commands: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The ``feeler`` parser.
+
+    Parameters
+    ----------
+    commands : sequence of str, optional
+        The commands to define in full (importing their modules); the others are listed by
+        name and summary only. Default: every command.
+    """
+    import importlib
 
     parser = Parser(
         prog="feeler",
@@ -77,14 +111,14 @@ def build_parser() -> argparse.ArgumentParser:
                         help="more log output (-vv: debug; also shows the traceback of an "
                         "internal error)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    reproduce.register(sub)
-    data.register(sub)
-    learn.register(sub)
-    sim.register(sub)
-    whisker.register(sub)
-    cluster.register(sub)
-    live.register(sub)
-    results.register(sub)
+    full = set(COMMANDS) if commands is None else set(commands)
+    modules = {COMMANDS[c][0] for c in full}
+    for name, (module, summary) in COMMANDS.items():
+        if module in modules:  # registers every command of the module, in its order
+            importlib.import_module(f"feeler.cli.{module}").register(sub)
+            modules.discard(module)
+        elif name not in sub.choices:
+            sub.add_parser(name, help=summary)
     return parser
 
 
@@ -138,9 +172,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     error, 2 bad options, input or output paths, 130 interrupted.
     """
     args = None
+    words = list(sys.argv[1:] if argv is None else argv)
     try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
+        command = _command_of(words)
+        parser = build_parser(() if command is None else (command,))
+        args = parser.parse_args(words)
         logging.basicConfig(
             level=[logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)],
             format="%(levelname)s %(name)s: %(message)s",
@@ -149,7 +185,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         warnings.showwarning = _show_warning
         from feeler.experiments.record import command_line
 
-        words = list(sys.argv[1:] if argv is None else argv)
         with command_line(shlex.join(["feeler", *words])):
             return int(args.func(args) or 0)
     except SystemExit as exc:  # argparse: --help, --version (0) or a bad option (2)

@@ -193,7 +193,7 @@ class Supervisor:
         self._ctx = multiprocessing.get_context("forkserver")
         # children fork from a clean server that has imported the runtime once (a restart
         # then takes milliseconds, not the seconds of importing scikit-learn again)
-        self._ctx.set_forkserver_preload(["feeler.runtime.supervisor"])
+        self._ctx.set_forkserver_preload(["feeler.runtime._forkserver"])
         self._stop = self._ctx.Event()
         # the lifeline: children watch the read end; the write end closes when we die
         self._lifeline_r, self._lifeline_w = self._ctx.Pipe(duplex=False)
