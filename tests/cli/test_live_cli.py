@@ -308,3 +308,17 @@ def test_a_recorded_run_reads_back_with_dataset_info_and_convert(localized_run, 
     back, orig = read_npz(npz), read_recording(rec)
     assert back.n_samples == orig.n_samples and back.channels == ("wx", "wy")
     assert (back.samples == orig.samples).all() and orig.metadata["format"] == "mcap"
+
+
+def test_a_run_on_tcp_with_curve_keys_authenticates_every_part(tmp_path, capsys):
+    keys = tmp_path / "keys"
+    assert main(["live", "--make-keys", str(keys)]) == 0
+    assert {p.name for p in keys.iterdir()} == {"server.key", "server.key_secret", "client.key",
+                                               "client.key_secret", "authorized"}
+    out = tmp_path / "s.json"
+    assert main(["live", "--host", "127.0.0.1", "--keys", str(keys), "--robot", "sim",
+                 "--seconds", "2", "--quiet", "--json", str(out)]) == 0
+    s = json.loads(out.read_text())
+    assert s["classifications"] >= 10 and s["bad_messages"] == 0 and s["status"] == "ok"
+    assert main(["live", "--host", "0.0.0.0", "--allow-remote"]) == 2
+    assert "CURVE key directory (--keys DIR" in capsys.readouterr().err

@@ -14,7 +14,15 @@ import pytest
 import zmq
 
 from feeler.errors import FeelerError, ParameterError
-from feeler.runtime.hub import Hub, HubClient, HubConfig, HubTimeout, Subscriber, encode
+from feeler.runtime.hub import (
+    Hub,
+    HubClient,
+    HubConfig,
+    HubEndpoints,
+    HubTimeout,
+    Subscriber,
+    encode,
+)
 
 from .test_odometry import integrate
 
@@ -165,3 +173,40 @@ def test_closing_frees_the_ports():
         port = int(h.endpoints.query.rsplit(":", 1)[1])
     with Hub(HubConfig(host="127.0.0.1", query_port=port)) as again:
         assert again.endpoints.query.endswith(f":{port}")
+
+
+def test_with_curve_keys_only_peers_holding_an_authorised_key_are_answered(tmp_path):
+    from feeler.runtime.access import make_keys
+
+    keys = make_keys(tmp_path / "keys")
+    assert keys.stat().st_mode & 0o777 == 0o700
+    with pytest.raises(ParameterError, match="never overwritten"):
+        make_keys(keys)
+    h = Hub(HubConfig(host="127.0.0.1", keys=str(keys)))
+    stop = threading.Event()
+    t = threading.Thread(target=h.serve, args=(stop.is_set,), kwargs={"poll_ms": 10})
+    t.start()
+    try:
+        ep = h.endpoints
+        assert ep.server_key and ep.keys == str(keys)
+        with HubClient(ep, timeout_s=2.0) as c:  # the authorised client key: answered
+            assert c.request("ping")["ok"]
+            c.send_odometry(0.1, 0.0, 0.0)
+            wait_for(lambda: h.odometry.updates == 1)
+        plain = HubEndpoints(ep.query, ep.input, ep.publish)  # no keys: not even a handshake
+        with HubClient(plain, timeout_s=0.5) as c:
+            with pytest.raises(HubTimeout):
+                c.request("ping")
+            c.send_odometry(0.1, 0.0, 0.0)
+        other = make_keys(tmp_path / "other")  # a valid key pair the hub does not know
+        stranger = HubEndpoints(ep.query, ep.input, ep.publish, server_key=ep.server_key,
+                                keys=str(other))
+        with HubClient(stranger, timeout_s=0.5) as c:
+            with pytest.raises(HubTimeout):
+                c.request("ping")
+        time.sleep(0.2)
+        assert h.odometry.updates == 1  # nothing from the unauthenticated peers got in
+    finally:
+        stop.set()
+        t.join(5)
+        h.close()

@@ -190,7 +190,7 @@ class HubConfig:
                 if self.keys is None:
                     raise ParameterError(
                         f"host {self.host!r} is not a loopback address: the hub then needs a "
-                        "CURVE key directory (--keys DIR, made by 'feeler live-keys DIR') so "
+                        "CURVE key directory (--keys DIR, made by 'feeler live --make-keys DIR') so "
                         "that only peers holding a key can connect")
         for k in ("query_port", "input_port", "publish_port"):
             v = getattr(self, k)
