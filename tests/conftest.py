@@ -218,3 +218,21 @@ def bag_writer():
     """:func:`write_bag`, for test modules (``--import-mode=importlib`` keeps conftest out of
     reach of ``import``)."""
     return write_bag
+
+
+# ---------------------------------------------------------------- processes
+
+
+def _process_alive(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie waiting for its reaper counts as gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.fixture(scope="session")
+def alive():
+    """``alive(pid)``: whether a process runs (for tests that kill real processes)."""
+    return _process_alive

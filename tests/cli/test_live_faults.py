@@ -41,14 +41,6 @@ def rings() -> set[str]:
             if not Path(f"/proc/{p.name.split('_')[2]}").exists()}
 
 
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
-
-
 def descendants(pid: int) -> dict[int, str]:
     """``{pid: command name}`` of every process below ``pid``."""
     parent: dict[int, int] = {}
@@ -120,7 +112,7 @@ def _reap(proc: subprocess.Popen) -> None:
         proc.wait()
 
 
-def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_path, env):
+def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_path, env, alive):
     """The issue's first fault: ``kill -9`` of ``feeler live`` while the robot explores."""
     before = all_rings()
     rec, out = tmp_path / "run.mcap", tmp_path / "s.json"
@@ -140,10 +132,10 @@ def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_pa
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait(10)
             t0 = time.monotonic()
-            while any(map(_alive, kids)) and time.monotonic() - t0 < 5:
+            while any(map(alive, kids)) and time.monotonic() - t0 < 5:
                 time.sleep(0.01)
             gone_s = time.monotonic() - t0
-            left = {p: n for p, n in kids.items() if _alive(p)}
+            left = {p: n for p, n in kids.items() if alive(p)}
             assert not left and gone_s < 2.0, f"still running after {gone_s:.2f} s: {left}"
             _until(lambda: not (all_rings() & new_rings), 2.0)
             # the base's last words reached the robot: zero wheel speeds, and it stands still

@@ -18,14 +18,18 @@ from feeler.signals import Recording
 from .conftest import feeler_segments
 
 
-@pytest.fixture
-def model_file(tmp_path, rng):
+def _save_model(path, rng):
     X = np.concatenate([rng.normal(0, 1, (20, 2, 200)), rng.normal(0, 3, (20, 2, 200))])
     y = np.repeat(["vinyl", "rough_carpet"], 20)
     nb = StationaryNaiveBayes(n_bins=16).fit(X, y)
     tm = TrainedModel(nb, window_s=0.1, rate_hz=2000.0, channels=("wx", "wy"),
                       classes=tuple(nb.classes_))
-    return save_model(tmp_path / "nb.skops", tm)
+    return save_model(path, tm)
+
+
+@pytest.fixture
+def model_file(tmp_path, rng):
+    return _save_model(tmp_path / "nb.skops", rng)
 
 
 def results(sub, n, timeout_s=30.0):
@@ -82,15 +86,6 @@ def test_a_source_that_cannot_open_is_a_clear_error():
 # -- faults: a parent killed, a hub killed, a child that keeps dying ------------------------
 
 
-def _alive(pid: int) -> bool:
-    """True while ``pid`` runs (a zombie waiting for its reaper counts as gone)."""
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
-
-
 def _boom(ctx):
     raise RuntimeError("boom")
 
@@ -131,7 +126,7 @@ def test_a_killed_hub_is_restarted_on_its_endpoints_with_its_counters():
         assert stats["received"] == {"odometry": 1}
 
 
-def test_children_stop_within_a_second_of_the_parent_being_killed(tmp_path, rng):
+def test_children_stop_within_a_second_of_the_parent_being_killed(model_file, alive):
     """The parent is a real process killed with SIGKILL: nothing can run in it afterwards."""
     import json
     import subprocess
@@ -147,7 +142,7 @@ sup = Supervisor()
 sup.start_hub()
 ring = sup.start_source(SourceSpec("recording", {{"recording": rec, "loop": True}},
                                    capacity_s=1.0))
-sup.start_worker("classifier", {str(model_file_path(tmp_path, rng))!r}, period_s=0.05)
+sup.start_worker("classifier", {str(model_file)!r}, period_s=0.05)
 pids = [sup.process(n).pid for n in ("hub", "source", "classifier")]
 print(json.dumps({{"pids": pids, "ring": ring["ring"]}}), flush=True)
 sys.stdin.read()
@@ -156,19 +151,19 @@ sys.stdin.read()
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         info = json.loads(proc.stdout.readline())
-        assert info["ring"] in feeler_segments() and all(map(_alive, info["pids"]))
+        assert info["ring"] in feeler_segments() and all(map(alive, info["pids"]))
         time.sleep(0.5)  # running
         proc.kill()
         proc.wait(10)
         t0 = time.monotonic()
-        while any(map(_alive, info["pids"])) and time.monotonic() - t0 < 5:
+        while any(map(alive, info["pids"])) and time.monotonic() - t0 < 5:
             time.sleep(0.01)
         gone_after = time.monotonic() - t0
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert not any(map(_alive, info["pids"]))
+    assert not any(map(alive, info["pids"]))
     assert gone_after < 1.0
     err = proc.stderr.read()
     assert "Traceback" not in err
@@ -177,11 +172,3 @@ sys.stdin.read()
         time.sleep(0.01)
     assert info["ring"] not in feeler_segments()
 
-
-def model_file_path(tmp_path, rng):
-    X = np.concatenate([rng.normal(0, 1, (20, 2, 200)), rng.normal(0, 3, (20, 2, 200))])
-    y = np.repeat(["vinyl", "rough_carpet"], 20)
-    nb = StationaryNaiveBayes(n_bins=16).fit(X, y)
-    tm = TrainedModel(nb, window_s=0.1, rate_hz=2000.0, channels=("wx", "wy"),
-                      classes=tuple(nb.classes_))
-    return save_model(tmp_path / "nb2.skops", tm)
