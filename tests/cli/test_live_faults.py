@@ -271,3 +271,30 @@ def test_sigterm_is_interrupted_exit_130_with_the_summary(tmp_path, env):
     assert proc.returncode == 130
     s = json.loads(out.read_text())
     assert s["status"] == "interrupted" and s["classifications"] > 0
+
+
+def test_a_worker_that_keeps_dying_ends_the_run_with_its_reason(tmp_path, capsys):
+    from feeler.models import StationaryNaiveBayes, TrainedModel, save_model
+    from feeler.signals import Recording, write_npz
+
+    before = rings()
+    rng = np.random.default_rng(0)
+    X = np.concatenate([rng.normal(0, 1, (10, 3, 200)), rng.normal(0, 3, (10, 3, 200))])
+    nb = StationaryNaiveBayes(n_bins=8).fit(X, np.repeat(["a", "b"], 10))
+    model = save_model(tmp_path / "three.skops", TrainedModel(
+        nb, window_s=0.1, rate_hz=2000.0, channels=("x", "y", "z"), classes=("a", "b")))
+    run = write_npz(tmp_path / "two.npz", Recording(rng.normal(0, 1, (2, 40_000)), 2000.0,
+                                                    channels=("wx", "wy")))
+    out = tmp_path / "s.json"
+    code = main(["live", "--source", f"file:{run}", "--model", str(model), "--seconds", "20",
+                 "--quiet", "--json", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("feeler: error: the classifier worker stopped: classifier keeps "
+                           "dying (6 times within 30 s; last: ")
+    assert "model expects 3 channel(s)" in last
+    s = json.loads(out.read_text())
+    assert s["status"] == "error" and "keeps dying" in s["error"]
+    assert s["worker_restarts"] == 5 and s["classifications"] == 0
+    assert rings() <= before and not multiprocessing.active_children()

@@ -172,3 +172,27 @@ sys.stdin.read()
         time.sleep(0.01)
     assert info["ring"] not in feeler_segments()
 
+
+
+def test_a_hub_that_cannot_be_restarted_is_down_with_the_reason():
+    import socket
+
+    from feeler.runtime.hub import HubConfig
+
+    with Supervisor() as sup:
+        endpoints = sup.start_hub(HubConfig(host="127.0.0.1"))
+        hub = sup.process("hub")
+        os.kill(hub.pid, signal.SIGKILL)
+        hub.join(10)
+        squatter = socket.socket()  # someone takes the hub's port before it is restarted
+        try:
+            squatter.bind(("127.0.0.1", int(endpoints["query"].rsplit(":", 1)[1])))
+            squatter.listen()
+            assert sup.check() == ["hub"] and sup.hub_restarts == 1
+            why = sup.failure("hub")
+            assert why.startswith("the hub died (killed by signal 9) and could not be "
+                                  "restarted: hub failed to start: ")
+            assert "Address already in use" in why
+            assert sup.check() == ["hub"]  # it stays down: no restart loop
+        finally:
+            squatter.close()

@@ -312,6 +312,8 @@ class Supervisor:
         return f"exited with status {code}"
 
     def _drain(self, c: _Child) -> None:
+        if c.gave_up:  # its reason is final
+            return
         with contextlib.suppress(EOFError, OSError):
             while c.conn is not None and c.conn.poll(0):
                 msg = c.conn.recv()
@@ -353,6 +355,9 @@ class Supervisor:
         and stay down (exited on their own, kept dying, or not restartable)."""
         down = []
         for c in self._children.values():
+            if c.gave_up:
+                down.append(c.name)
+                continue
             self._drain(c)
             p = c.process
             if p is None or p.is_alive():
