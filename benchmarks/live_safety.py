@@ -129,7 +129,10 @@ def kill_parent(trials: int) -> dict:
                 while sim._wheels_mm_s == [0, 0] and time.monotonic() < deadline:
                     time.sleep(0.01)
                 time.sleep(1.0)
-                kids, ring = _descendants(proc.pid), _rings() - before
+                kids = _descendants(proc.pid)
+                # the run's own ring (its writer is one of the run's processes): others may be
+                # running on a shared machine
+                ring = {r for r in _rings() - before if int(r.split("_")[2]) in kids}
                 t0 = time.monotonic()
                 os.kill(proc.pid, signal.SIGKILL)
                 proc.wait()
