@@ -18,7 +18,8 @@ If the recording process dies without closing (``kill -9``, the OOM killer, a po
 process), the temporary ``.<name>.*.part`` file stays beside the path: the current chunk is
 closed and handed to the operating system at least every ``flush_s`` (1 s), so the file holds
 every message up to its last completed chunk, without the summary and footer. Such a file is
-read from its start (:func:`feeler.signals.read_mcap`, ``feeler dataset info``, Foxglove);
+read from its start by :func:`feeler.signals.read_mcap` (``feeler dataset info``) and by any
+MCAP reader that accepts a file without a summary;
 what is lost is the last ``flush_s`` of messages and the summary's index and statistics.
 """
 
