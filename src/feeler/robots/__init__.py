@@ -6,6 +6,8 @@ odometry; :class:`Create2Driver` drives a real Create 2 through ``pyserial``;
 :class:`SimulatedCreate2` is a Create 2 on a pseudo-terminal for the driver to talk to, in a
 thread or (:class:`SimulatedCreate2Process`) a separate process; :class:`KinematicRobot` is
 a robot without a port, moved in real time by the simulator's kinematics.
+:class:`DriveWatchdog` stops the wheels when drive commands stop coming (the driver's
+``watchdog_s``).
 """
 
 from feeler.robots.base import Contacts, Odometry, Robot, compose_motion
@@ -13,10 +15,12 @@ from feeler.robots.create2 import EncoderOdometry, StreamParser
 from feeler.robots.create2_sim import FaultRates, SimulatedCreate2, SimulatedCreate2Process
 from feeler.robots.kinematic import KinematicRobot
 from feeler.robots.serial_driver import Create2Driver
+from feeler.robots.watchdog import DriveWatchdog
 
 __all__ = [
     "Contacts",
     "Create2Driver",
+    "DriveWatchdog",
     "EncoderOdometry",
     "FaultRates",
     "KinematicRobot",

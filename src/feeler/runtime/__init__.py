@@ -1,6 +1,8 @@
 """The live runtime: a shared-memory sample ring, sources, classifier and localisation workers,
 the result hub with odometry integration, a supervisor and MCAP recording (``feeler live``)."""
 
+from feeler.runtime.access import make_keys
+from feeler.runtime.child import ChildContext
 from feeler.runtime.hub import Hub, HubClient, HubConfig, HubEndpoints, HubTimeout, Subscriber
 from feeler.runtime.lean import compile_window_scorer
 from feeler.runtime.localize import LocalizationWorker
@@ -14,11 +16,14 @@ from feeler.runtime.ring import (
     WriterGone,
     discard_segment,
 )
+from feeler.runtime.schema import BadMessage
 from feeler.runtime.sources import RecordingSource, SerialSource, SoundcardSource, encode_frame
 from feeler.runtime.supervisor import SourceSpec, Supervisor
 from feeler.runtime.worker import ClassifierWorker, WorkerConfig
 
 __all__ = [
+    "BadMessage",
+    "ChildContext",
     "Chunk",
     "ClassifierWorker",
     "Hub",
@@ -44,4 +49,5 @@ __all__ = [
     "compose",
     "discard_segment",
     "encode_frame",
+    "make_keys",
 ]
