@@ -70,7 +70,17 @@ def test_evaluate_json_contract_on_borealtc(tmp_path, capsys):
     assert pct.shape == (5, 5)
     np.testing.assert_allclose(pct.sum(axis=1), 100.0, atol=1e-3)
     assert d["accuracy_mean"] > 0.3  # five terrains: chance is 0.2
-    assert "split by run" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "split by run" in printed
+    # the per-split truth: each split's test and training accuracy, the worst one printed
+    splits = d["split_accuracies"]
+    assert [s["split"] for s in splits] == [0, 1]
+    assert [s["test"] for s in splits] == d["accuracies"] == pytest.approx(d["accuracies"])
+    assert [s["train"] for s in splits] == d["train_accuracies"]
+    assert d["accuracy_worst"] == min(d["accuracies"])
+    assert d["members_refit"] == d["members_dropped"] == 0  # the MLP has no vote
+    worst = int(np.argmin(d["accuracies"]))
+    assert f"worst split {worst + 1}: {100 * d['accuracy_worst']:.2f} %" in printed
 
 
 def test_evaluate_paper_protocol_separates_easy_data(tiny_folder, tmp_path):
@@ -221,6 +231,28 @@ def test_dataset_synth_writes_a_readable_folder(tmp_path):
     assert len(ds.classes) == 10 and "tiled_linoleum" in ds.classes
     assert ds.rate_hz == 4000.0
     assert ds.summary()["classes"]["grass"] == {"runs": 2, "seconds": pytest.approx(4.0)}
+
+
+def test_dataset_synth_speeds_make_one_class_per_surface_and_speed(tmp_path, capsys):
+    from feeler.signals import load_dataset
+
+    out = tmp_path / "rod20"
+    argv = ["dataset", "synth", "--preset", "giguere2009", "--seconds-per-class", "2",
+            "--runs-per-class", "1", "--seed", "1"]
+    assert main([*argv, "--out", str(out), "--speeds", "0.3,0.7"]) == 0
+    ds = load_dataset(out)
+    assert len(ds.classes) == 20 and {"carpet@0.30mps", "carpet@0.70mps"} <= set(ds.classes)
+    assert json.loads((out / "manifest.json").read_text())["speeds_mps"] == [0.3, 0.7]
+    by = {r.label: r.samples for r in ds.recordings}
+    # the same floor at 0.7 m/s moves its spectrum up: more of the power above 500 Hz
+    def high_share(x):
+        P = np.abs(np.fft.rfft(x - x.mean())) ** 2
+        return P[len(P) // 4:].sum() / P.sum()
+
+    assert high_share(by["carpet@0.70mps"][0]) > high_share(by["carpet@0.30mps"][0])
+    for bad in ("0.3,fast", "0.3,0.3", "0,0.5"):
+        assert main([*argv, "--out", str(tmp_path / "bad"), "--speeds", bad]) == 2
+        assert "speeds" in capsys.readouterr().err and not (tmp_path / "bad").exists()
 
 
 def test_dataset_synth_rod_model_selects_the_generator(tmp_path, capsys):

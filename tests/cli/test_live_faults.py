@@ -148,7 +148,7 @@ def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_pa
             _reap(proc)
     assert not out.exists()  # nobody could write the summary: the parent was killed
     (part,) = tmp_path.glob(".run.mcap.*.part")
-    recording = read_mcap(part.rename(tmp_path / "crashed.mcap"))
+    recording = read_mcap(part.rename(tmp_path / "crashed.mcap"), partial=True)
     assert recording.metadata["truncated"] and recording.n_samples >= 2000  # >= 1 s kept
 
 

@@ -84,7 +84,10 @@ os.kill(os.getpid(), signal.SIGKILL)
     assert proc.returncode == -signal.SIGKILL
     assert not (tmp_path / "run.mcap").exists()
     (part,) = tmp_path.glob(".run.mcap.*.part")
-    rec = read_mcap(part.rename(tmp_path / "crashed.mcap"))
+    crashed = part.rename(tmp_path / "crashed.mcap")
+    with pytest.raises(DataError, match="truncated"):  # refused unless asked for
+        read_mcap(crashed)
+    rec = read_mcap(crashed, partial=True)
     assert rec.metadata["truncated"] is True
     # everything up to the last chunk, in order, from the first sample; at most the last
     # 0.05 s of messages (the open chunk) lost

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from feeler.cli.common import add_command
+from feeler.cli.common import add_bag_options, add_command
 from feeler.errors import FeelerError, ParameterError
 
 SUMMARY_KEYS = ("seconds", "samples", "classifications", "classification_rate_hz",
@@ -39,7 +39,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "synthetic whisker textures at start-up (vinyl, smooth_carpet, rough_carpet; 0.1 s "
         "windows at 2 kHz).",
         outputs="  JSON: " + ", ".join(SUMMARY_KEYS) + "\n  --record: MCAP with /samples, "
-        "/result, /odometry, /pose, /contact, /source, /event",
+        "/result, /odometry, /pose, /contact, /source, /event\n  and the Foxglove topics "
+        "(/scene, /tf, /pose/belief, /whiskers, /texture/probabilities, /log)",
         examples=["live --source synthetic --robot pty --seconds 10 --json s.json",
                   "live --robot pty --behaviour explore --localize particle --record run.mcap"
                   " && feeler dataset info run.mcap"],
@@ -74,6 +75,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "also carry 'smoothed' and 'smoothed_label' (default: off)")
     p.add_argument("--record", type=Path, default=None, metavar="OUT.mcap",
                    help="record raw samples, results and odometry to MCAP (opens in Foxglove)")
+    p.add_argument("--foxglove", type=int, nargs="?", const=8765, default=None, metavar="PORT",
+                   help="serve the run over the Foxglove WebSocket protocol on 127.0.0.1:PORT "
+                   "(default 8765; 0: a free port, printed on stderr): the channels of "
+                   "--record's Foxglove topics (layout: docs/foxglove/feeler.json)")
     p.add_argument("--json", type=Path, default=None, metavar="OUT",
                    help="write the summary JSON here (default: standard output)")
     p.add_argument("--as-fast-as-possible", action="store_true",
@@ -84,6 +89,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="soundcard/serial sources: the device's sample rate")
     p.add_argument("--serial-format", choices=("line", "binary"), default="line",
                    help="serial sources: text lines of numbers or binary frames")
+    add_bag_options(p, labels=False)  # file sources that are ROS bags: --topic SOURCE:=NAME
     p.add_argument("--watchdog-s", type=float, default=0.5, metavar="S",
                    help="Create 2 robots: stop the wheels when no drive command came for S "
                    "seconds (default 0.5)")

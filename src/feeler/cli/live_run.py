@@ -21,6 +21,7 @@ import numpy as np
 
 from feeler._files import check_output_file
 from feeler._validation import check_real
+from feeler.cli.common import match_model
 from feeler.cli.live import (
     ARENA_SEED,
     CONFIRM_RESULTS,
@@ -32,7 +33,7 @@ from feeler.cli.live import (
 from feeler.errors import FeelerError, ParameterError
 from feeler.models import StationaryNaiveBayes, TrainedModel, load_model, save_model
 from feeler.runtime.hub import HubClient, HubConfig, Subscriber
-from feeler.runtime.record import SCHEMAS, McapRecorder
+from feeler.runtime.record import SCHEMAS
 from feeler.runtime.ring import RingReader, WriterGone
 from feeler.runtime.supervisor import SourceSpec, Supervisor
 from feeler.signals import Recording, make_windows, read_recording
@@ -83,7 +84,8 @@ def source_spec(args: argparse.Namespace, model: TrainedModel) -> SourceSpec:
         rec = synthetic_recording(model, args.seed)
         return SourceSpec("recording", {"recording": rec, "loop": True}, capacity_s=cap)
     if kind == "file":
-        rec = read_recording(arg)
+        rec = read_recording(arg, topics=args.topics, resample_hz=args.resample_hz)
+        rec = match_model(rec, model, arg, args.model or "feeler live's default model")
         if args.as_fast_as_possible:  # the ring holds the whole file: every window is scored
             cap = max(cap, rec.n_samples / rec.rate_hz + 1.0)
         return SourceSpec("recording", {"recording": rec, "loop": False,
@@ -439,9 +441,15 @@ def run_live(args: argparse.Namespace, tally: _Tally | None = None) -> dict[str,
             if args.localize is not None:
                 sup.start("localizer", localize_main, (args.localize, endpoints, args.seed,
                                                        LOCALIZE_PERIOD_S), restart=True)
-            rec = McapRecorder(args.record, {"command": " ".join(sys.argv),
-                                             "model": str(args.model or "default")}
-                               ) if args.record else None
+            from feeler.foxglove.live import open_live_output  # the recording, Foxglove
+
+            rec = open_live_output(args.record, args.foxglove,
+                                   {"command": " ".join(sys.argv),
+                                    "model": str(args.model or "default")},
+                                   arena_seed=ARENA_SEED if args.localize is not None else None)
+            if rec is not None and rec.server is not None:
+                print(f"Foxglove WebSocket: ws://127.0.0.1:{rec.server.port}", file=sys.stderr,
+                      flush=True)
             _loop(args, sup, sub, reader, ring, rec, stop, tally, model)
             return tally.summary("interrupted" if stop.requested else "ok")
         finally:

@@ -5,10 +5,20 @@ info|convert``) reads ``.mcap`` files through :func:`read_mcap`.
 
 The ``/samples`` topic holds blocks ``{"start_sample", "rate_hz", "channels", "samples"}``
 (JSON). Blocks are put in place by ``start_sample``; a gap (samples the recorder lost) is
-refused rather than silently closed up. A file whose writer died before closing it (no
-summary, a cut-off last record) is read up to its last complete chunk, with a warning and
-``metadata["truncated"]``. An MCAP file of ROS messages (CDR) is a ROS 2 bag:
+refused rather than silently closed up. An MCAP file of ROS messages (CDR) is a ROS 2 bag:
 :func:`mcap_kind` tells them apart and :mod:`feeler.signals.rosbag` reads the ROS ones.
+
+Integrity
+---------
+A file is read from start to end (the MCAP stream, not its summary), and every CRC it
+carries is checked: each chunk's CRC of its uncompressed records and, when the writer kept
+one, the data section's CRC (``feeler live --record`` keeps both). A file that ends before
+its data section does (no ``DataEnd`` record), a record longer than the file, a chunk that
+claims more than :data:`MAX_CHUNK_BYTES` uncompressed, or any record that cannot be parsed
+is refused: every damaged file gives one :class:`~feeler.errors.DataError` naming the file
+(and the topic, for a bad message), never samples that differ from those written. A file
+whose writer kept no CRC at all (rosbags' MCAP writer writes every CRC field as 0) cannot be
+checked that way; reading one logs a warning.
 """
 
 from __future__ import annotations
@@ -17,16 +27,96 @@ import json
 import logging
 import os
 import struct
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from feeler.errors import DataError
 from feeler.signals.recording import Recording
 
-__all__ = ["mcap_kind", "read_mcap"]
+__all__ = ["MAX_CHUNK_BYTES", "check_mcap", "iter_mcap", "mcap_kind", "read_mcap"]
 
 logger = logging.getLogger(__name__)
+
+#: The largest uncompressed chunk a reader accepts (a damaged size field cannot make it
+#: allocate more).
+MAX_CHUNK_BYTES = 1 << 30
+
+
+def iter_mcap(path: str | os.PathLike, *, partial: bool = False,
+              cut: list | None = None) -> Iterator[Any]:
+    """The records of the MCAP file ``path`` in order, chunks opened, every CRC checked.
+
+    Yields ``mcap.records`` records (``Header``, ``Schema``, ``Channel``, ``Message``,
+    ``Metadata``, ... ``DataEnd``, the summary records, ``Footer``).
+
+    With ``partial``, a file cut short (its writer was killed before closing it: the tail
+    ends inside a record, or before ``DataEnd``) yields everything up to its last complete
+    record, every chunk of it CRC-checked, logs a warning and appends the reason to ``cut``
+    (if given) instead of raising; a file with no complete chunk is still refused.
+
+    Raises
+    ------
+    DataError
+        The file cannot be opened, a CRC does not match, a record cannot be parsed or is
+        longer than the file, a chunk claims more than :data:`MAX_CHUNK_BYTES`, or the file
+        ends before its ``DataEnd`` record. The message names the file.
+    """
+    from mcap.exceptions import EndOfFile, RecordLengthLimitExceeded
+    from mcap.records import Chunk, DataEnd
+    from mcap.stream_reader import StreamReader, breakup_chunk
+
+    p = Path(path)
+    ended = False
+    crcs = 0  # CRC fields that were not 0 (a writer may keep none)
+    chunks = 0
+    try:
+        size = p.stat().st_size
+        with open(p, "rb") as fh:
+            reader = StreamReader(fh, emit_chunks=True, validate_crcs=True,
+                                  record_size_limit=size)
+            for record in reader.records:
+                if isinstance(record, Chunk):
+                    if record.uncompressed_size > MAX_CHUNK_BYTES:
+                        raise DataError(
+                            f"{p}: a chunk claims {record.uncompressed_size} bytes "
+                            f"uncompressed, more than {MAX_CHUNK_BYTES}; the file is damaged"
+                        )
+                    crcs += record.uncompressed_crc != 0
+                    yield from breakup_chunk(record, validate_crc=True)
+                    chunks += 1
+                    continue
+                if isinstance(record, DataEnd):
+                    ended = True
+                    crcs += record.data_section_crc != 0
+                yield record
+    except DataError:
+        raise
+    except (EndOfFile, RecordLengthLimitExceeded, struct.error) as exc:
+        if not (partial and chunks):
+            raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: "
+                            f"{exc})") from None
+    except Exception as exc:  # the reader boundary: a damaged file fails in many ways
+        raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
+    if not ended:
+        if not (partial and chunks):
+            raise DataError(f"{p}: the MCAP file ends before its data section does (truncated)")
+        logger.warning("%s: cut short (its writer did not close it): read up to its last "
+                       "complete chunk (%d)", p, chunks)
+        if cut is not None:
+            cut.append(chunks)
+        return
+    if not crcs:
+        logger.warning("%s: the MCAP file carries no CRC (its writer kept none); damage to "
+                       "its messages cannot be detected", p)
+
+
+def check_mcap(path: str | os.PathLike) -> None:
+    """Read the whole MCAP file ``path`` and check every CRC (:func:`iter_mcap`)."""
+    for _ in iter_mcap(path):
+        pass
 
 
 def mcap_kind(path: str | os.PathLike) -> str | None:
@@ -35,22 +125,24 @@ def mcap_kind(path: str | os.PathLike) -> str | None:
     channels).
 
     The file's summary is read when it has one; otherwise its first channel record decides.
+    Nothing is validated here: the readers check the file when they read it.
     """
-    from mcap.exceptions import McapError
     from mcap.reader import make_reader
     from mcap.records import Channel
     from mcap.stream_reader import StreamReader
 
     try:
+        size = os.path.getsize(path)
         with open(path, "rb") as fh:
             summary = make_reader(fh).get_summary()
             if summary is not None:
                 encodings = {c.message_encoding for c in summary.channels.values()}
             else:
                 fh.seek(0)
-                first = next((r for r in StreamReader(fh).records if isinstance(r, Channel)), None)
+                records = StreamReader(fh, record_size_limit=size).records
+                first = next((r for r in records if isinstance(r, Channel)), None)
                 encodings = {first.message_encoding} if first is not None else set()
-    except (McapError, OSError, ValueError, EOFError):
+    except Exception:  # any damage: not a kind feeler knows (the reader then says why)
         return None
     if "json" in encodings:
         return "feeler"
@@ -59,8 +151,37 @@ def mcap_kind(path: str | os.PathLike) -> str | None:
     return None
 
 
+def _block(p: Path, topic: str, data: bytes) -> tuple[int, float, tuple[str, ...], np.ndarray]:
+    """``(start_sample, rate_hz, channels, samples)`` of one ``/samples`` message."""
+    bad = f"{p}: topic {topic}: a message is not a samples block"
+    try:
+        d = json.loads(data)
+    except (ValueError, RecursionError) as exc:
+        raise DataError(f"{bad} (not JSON: {exc})") from None
+    if not isinstance(d, dict) or not {"start_sample", "rate_hz", "channels",
+                                       "samples"} <= set(d):
+        raise DataError(f"{bad} ({{start_sample, rate_hz, channels, samples}})")
+    start, rate, channels = d["start_sample"], d["rate_hz"], d["channels"]
+    if not isinstance(start, int) or isinstance(start, bool) or start < 0:
+        raise DataError(f"{bad}: start_sample must be an integer >= 0, got {start!r}")
+    if not isinstance(rate, int | float) or isinstance(rate, bool) or not np.isfinite(rate) \
+            or rate <= 0:
+        raise DataError(f"{bad}: rate_hz must be a number > 0, got {rate!r}")
+    if not isinstance(channels, list) or not channels or not all(
+            isinstance(c, str) for c in channels):
+        raise DataError(f"{bad}: channels must be a list of names, got {channels!r}")
+    try:
+        x = np.asarray(d["samples"], dtype=float)
+    except (TypeError, ValueError):
+        raise DataError(f"{bad}: samples must be rows of numbers") from None
+    if x.ndim != 2 or x.shape[0] != len(channels) or x.shape[1] == 0:
+        raise DataError(f"{bad}: samples must be {len(channels)} non-empty rows, one per "
+                        f"channel, found shape {x.shape}")
+    return start, float(rate), tuple(channels), x
+
+
 def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | None = None,
-              run_id: str | None = None) -> Recording:
+              run_id: str | None = None, partial: bool = False) -> Recording:
     """The samples of ``topic`` in the MCAP file ``path`` as one Recording.
 
     Parameters
@@ -72,39 +193,47 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
         The terrain of the whole recording (a live run records none).
     run_id : str, optional
         Default: the file's stem.
+    partial : bool, default=False
+        Read a recording whose writer was killed (the ``.<name>.*.part`` file
+        :class:`~feeler.runtime.record.McapRecorder` leaves) up to its last complete chunk;
+        ``metadata["truncated"]`` is then True. Without it such a file is refused.
 
     Returns
     -------
     Recording
         Samples ``(n_channels, n_samples)`` from the first recorded sample on; ``metadata``
-        holds ``format`` (``"mcap"``), ``first_sample`` (the ring index of the first sample),
-        the file's ``feeler`` metadata record (the command, the model), if any, and
-        ``truncated`` (True) for a file without a summary.
+        holds ``format`` (``"mcap"``), ``first_sample`` (the ring index of the first sample)
+        and the file's ``feeler`` metadata record (the command, the model), if any.
 
     Raises
     ------
     DataError
-        Not an MCAP file, no samples, blocks that disagree on rate or channels, or a gap.
+        Not an MCAP file, a damaged one (see the module notes), no samples, a message that
+        is not a samples block, blocks that disagree on rate or channels, or a gap.
     """
-    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Metadata
 
     p = Path(path)
     blocks: list[tuple[int, np.ndarray]] = []
     rate = channels = None
     info: dict[str, str] = {}
-    try:
-        with open(p, "rb") as fh:
-            for d_raw in _messages(fh, topic, info):
-                d = json.loads(d_raw)
-                if rate is None:
-                    rate, channels = float(d["rate_hz"]), tuple(d["channels"])
-                elif float(d["rate_hz"]) != rate or tuple(d["channels"]) != channels:
-                    raise DataError(f"{p}: {topic} blocks disagree on rate or channels")
-                blocks.append((int(d["start_sample"]), np.asarray(d["samples"], dtype=float)))
-    except (McapError, OSError, ValueError, KeyError, struct.error) as exc:
-        if isinstance(exc, DataError):
-            raise
-        raise DataError(f"{p}: not a readable feeler MCAP recording ({exc})") from None
+    ids: set[int] = set()
+    cut: list = []
+    for record in iter_mcap(p, partial=partial, cut=cut):
+        if isinstance(record, Channel) and record.topic == topic:
+            if record.message_encoding != "json":
+                raise DataError(f"{p}: topic {topic} is {record.message_encoding!r}, not the "
+                                "JSON of a feeler recording")
+            ids.add(record.id)
+        elif isinstance(record, Message) and record.channel_id in ids:
+            start, r, ch, x = _block(p, topic, record.data)
+            if rate is None:
+                rate, channels = r, ch
+            elif r != rate or ch != channels:
+                raise DataError(f"{p}: {topic} blocks disagree on rate or channels")
+            blocks.append((start, x))
+        elif isinstance(record, Metadata) and record.name == "feeler":
+            info = dict(record.metadata)
     if not blocks:
         raise DataError(f"{p}: no messages on {topic}")
     blocks.sort(key=lambda b: b[0])
@@ -115,55 +244,6 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
         pos += x.shape[1]
     x = np.concatenate([b for _, b in blocks], axis=1)
     kw = {"label": label} if label is not None else {}
-    truncated = info.pop("_truncated", None) is not None
-    meta = {**info, "format": "mcap", "first_sample": blocks[0][0]}
-    if truncated:
-        meta["truncated"] = True
-        logger.warning("%s: no summary (the recording was not closed): read up to its last "
-                       "complete chunk", p)
     return Recording(x, rate, channels=channels, source=str(p), run_id=run_id or p.stem,
-                     metadata=meta, **kw)
-
-
-def _messages(fh, topic: str, info: dict[str, str]):
-    """The data of every message on ``topic``, in file order; fills ``info`` with the
-    ``feeler`` metadata record. A file without a summary (its writer died) is read record by
-    record up to its last complete one, and ``info["_truncated"]`` is set."""
-    from mcap.exceptions import McapError
-    from mcap.reader import make_reader
-    from mcap.records import Channel, Message, Metadata
-    from mcap.stream_reader import StreamReader
-
-    try:
-        reader = make_reader(fh)
-        complete = reader.get_summary() is not None
-    except (McapError, ValueError, EOFError, struct.error):
-        complete = False
-    if complete:
-        for _, _, msg in reader.iter_messages(topics=[topic]):
-            yield msg.data
-        for record in reader.iter_metadata():
-            if record.name == "feeler":
-                info.update(record.metadata)
-        return
-    fh.seek(0)
-    ids: set[int] = set()
-    records = StreamReader(fh).records
-    found = 0
-    while True:
-        try:
-            record = next(records)
-        except StopIteration:
-            return
-        except (McapError, ValueError, EOFError, struct.error):
-            if not found:  # nothing readable before the damage: not a recording
-                raise
-            info["_truncated"] = "1"  # the cut-off tail
-            return
-        if isinstance(record, Channel) and record.topic == topic:
-            ids.add(record.id)
-        elif isinstance(record, Message) and record.channel_id in ids:
-            found += 1
-            yield record.data
-        elif isinstance(record, Metadata) and record.name == "feeler":
-            info.update(record.metadata)
+                     metadata={**info, "format": "mcap", "first_sample": blocks[0][0],
+                               **({"truncated": True} if cut else {})}, **kw)
