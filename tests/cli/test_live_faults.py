@@ -273,27 +273,37 @@ def test_sigterm_is_interrupted_exit_130_with_the_summary(tmp_path, env):
     assert s["status"] == "interrupted" and s["classifications"] > 0
 
 
-def test_a_worker_that_keeps_dying_ends_the_run_with_its_reason(tmp_path, capsys):
+def test_a_worker_that_keeps_dying_ends_the_run_with_its_reason(tmp_path, capsys,
+                                                              monkeypatch):
+    """The model file vanishes once ``feeler live`` has read it: every classifier worker
+    started on it fails, and the run ends once the worker keeps dying."""
+    import feeler.cli.live_run as live_run
     from feeler.models import StationaryNaiveBayes, TrainedModel, save_model
-    from feeler.signals import Recording, write_npz
 
     before = rings()
     rng = np.random.default_rng(0)
-    X = np.concatenate([rng.normal(0, 1, (10, 3, 200)), rng.normal(0, 3, (10, 3, 200))])
-    nb = StationaryNaiveBayes(n_bins=8).fit(X, np.repeat(["a", "b"], 10))
-    model = save_model(tmp_path / "three.skops", TrainedModel(
-        nb, window_s=0.1, rate_hz=2000.0, channels=("x", "y", "z"), classes=("a", "b")))
-    run = write_npz(tmp_path / "two.npz", Recording(rng.normal(0, 1, (2, 40_000)), 2000.0,
-                                                    channels=("wx", "wy")))
+    X = np.concatenate([rng.normal(0, 1, (10, 2, 200)), rng.normal(0, 3, (10, 2, 200))])
+    nb = StationaryNaiveBayes(n_bins=8).fit(X, np.repeat(["vinyl", "rough_carpet"], 10))
+    model = save_model(tmp_path / "nb.skops", TrainedModel(
+        nb, window_s=0.1, rate_hz=2000.0, channels=("wx", "wy"),
+        classes=tuple(nb.classes_)))
+
+    def load_then_vanish(path):
+        tm = load_model(path)
+        Path(path).unlink()
+        return tm
+
+    load_model = live_run.load_model
+    monkeypatch.setattr(live_run, "load_model", load_then_vanish)
     out = tmp_path / "s.json"
-    code = main(["live", "--source", f"file:{run}", "--model", str(model), "--seconds", "20",
-                 "--quiet", "--json", str(out)])
+    code = main(["live", "--model", str(model), "--seconds", "20", "--quiet",
+                 "--json", str(out)])
     err = capsys.readouterr().err
     assert code == 2, err
     last = err.strip().splitlines()[-1]
     assert last.startswith("feeler: error: the classifier worker stopped: classifier keeps "
-                           "dying (6 times within 30 s; last: ")
-    assert "model expects 3 channel(s)" in last
+                           "dying (6 times within 30 s; last: "), last
+    assert "nb.skops" in last
     s = json.loads(out.read_text())
     assert s["status"] == "error" and "keeps dying" in s["error"]
     assert s["worker_restarts"] == 5 and s["classifications"] == 0

@@ -194,7 +194,8 @@ def _printed_port(proc, timeout_s: float = 60.0) -> int | None:
 
 def test_feeler_live_serves_its_run_to_a_foxglove_client(tmp_path, decode):
     """``feeler live --localize particle --foxglove 0``: the client sees the arena, the
-    belief, the whiskers and the texture probabilities; SIGINT ends the run cleanly."""
+    belief, the whiskers and the texture probabilities; SIGINT ends the run cleanly (exit
+    status 130, ``feeler: interrupted``, the summary written)."""
     rings_before = _rings()
     out = tmp_path / "s.json"
     want = {"/scene", "/tf", "/pose/belief", "/whiskers", "/texture/probabilities"}
@@ -208,7 +209,7 @@ def test_feeler_live_serves_its_run_to_a_foxglove_client(tmp_path, decode):
             got = _receive(ws, _subscribe(ws, {t: channels[t] for t in want}), want, 60.0)
         proc.send_signal(signal.SIGINT)
         err = proc.communicate(timeout=60)[1]
-    assert proc.returncode == 0, err
+    assert proc.returncode == 130 and err.strip().endswith("feeler: interrupted"), err
     assert set(got) == want, f"no message on {want - set(got)}"
     belief = _decoded(channels["/pose/belief"], got["/pose/belief"][-1], decode)
     assert belief.frame_id == "world" and np.isfinite(belief.pose.position.x)
@@ -217,6 +218,7 @@ def test_feeler_live_serves_its_run_to_a_foxglove_client(tmp_path, decode):
     assert set(p["classes"]) == {"vinyl", "smooth_carpet", "rough_carpet"}
     scene = _decoded(channels["/scene"], got["/scene"][0], decode)
     assert {e.id for e in scene.entities} >= {"terrain/vinyl", "walls", "obstacles"}
-    assert json.loads(out.read_text())["localizations"] > 0
+    summary = json.loads(out.read_text())
+    assert summary["localizations"] > 0 and summary["status"] == "interrupted"
     assert _port_free(port)
     assert not _orphan_rings(rings_before)

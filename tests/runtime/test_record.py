@@ -85,7 +85,7 @@ os.kill(os.getpid(), signal.SIGKILL)
     assert not (tmp_path / "run.mcap").exists()
     (part,) = tmp_path.glob(".run.mcap.*.part")
     crashed = part.rename(tmp_path / "crashed.mcap")
-    with pytest.raises(DataError, match="truncated"):  # refused unless asked for
+    with pytest.raises(DataError, match=r"crashed\.mcap: "):  # refused unless asked for
         read_mcap(crashed)
     rec = read_mcap(crashed, partial=True)
     assert rec.metadata["truncated"] is True
