@@ -20,7 +20,11 @@ from feeler.signals.mcap import read_mcap
 
 
 def rings() -> set[str]:
-    return {p.name for p in Path("/dev/shm").glob("feeler_ring_*")}
+    """Rings left behind: their writer (pid in the name) is gone. A ring with a live writer is
+    a running process's, perhaps another test run's on this shared machine; the tests check
+    their own runs' processes are gone before they look."""
+    return {p.name for p in Path("/dev/shm").glob("feeler_ring_*")
+            if not Path(f"/proc/{p.name.split('_')[2]}").exists()}
 
 
 @pytest.mark.parametrize(
@@ -42,7 +46,7 @@ def test_bad_input_is_a_clear_error_with_exit_status_2(argv, message, capsys):
     before = rings()
     assert main(["live", *argv]) == 2
     assert message in capsys.readouterr().err
-    assert rings() == before and not multiprocessing.active_children()
+    assert rings() <= before and not multiprocessing.active_children()
 
 
 def test_a_short_run_on_the_kinematic_robot_records_and_summarises(tmp_path, capsys):
@@ -76,29 +80,33 @@ def test_a_short_run_on_the_kinematic_robot_records_and_summarises(tmp_path, cap
     recording = read_mcap(rec)
     assert recording.channels == ("wx", "wy") and recording.rate_hz == 2000.0
     assert recording.n_samples >= s["samples"]
-    assert rings() == before and not multiprocessing.active_children()
+    assert rings() <= before and not multiprocessing.active_children()
 
 
 def test_a_file_replayed_as_fast_as_possible_arrives_whole(tmp_path):
     from feeler.signals import write_npz
     from feeler.synth import whisker_brush_recording
 
-    path = write_npz(tmp_path / "vinyl.npz", whisker_brush_recording("vinyl", 2.0, rng=1))
+    # 12 s: longer than the 10 s ring of a paced run
+    path = write_npz(tmp_path / "vinyl.npz", whisker_brush_recording("vinyl", 12.0, rng=1))
     out = tmp_path / "s.json"
     assert main(["live", "--source", f"file:{path}", "--as-fast-as-possible", "--quiet",
                  "--json", str(out)]) == 0
     s = json.loads(out.read_text())
-    assert s["samples"] == 4000 and s["dropped_samples"] == 0 and s["overruns"] == 0
-    assert s["classifications"] >= 1
+    assert s["samples"] == 24000 and s["dropped_samples"] == 0 and s["overruns"] == 0
+    # every 0.1 s window of the 12 s file, one per --period-s of sensor time: 120
+    assert s["classifications"] == 120 and s["status"] == "ok"
 
 
-def test_sigint_while_recording_leaves_a_complete_recording(tmp_path):
+def test_ctrl_c_while_recording_is_one_line_exit_130_and_a_complete_recording(tmp_path):
+    """SIGINT to the whole process group, as a terminal's Ctrl-C sends it."""
     before = rings()
     rec, out = tmp_path / "run.mcap", tmp_path / "s.json"
     proc = subprocess.Popen(
         [sys.executable, "-m", "feeler.cli.main", "live", "--robot", "pty", "--seconds", "60",
-         "--record", str(rec), "--json", str(out)],
-        stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+         "--behaviour", "explore", "--record", str(rec), "--json", str(out)],
+        stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        start_new_session=True)
     try:
         deadline = time.monotonic() + 120
         line = ""
@@ -107,19 +115,21 @@ def test_sigint_while_recording_leaves_a_complete_recording(tmp_path):
             if not line and proc.poll() is not None:
                 break
         assert "results" in line, "the run never got going"
-        proc.send_signal(signal.SIGINT)
+        os.killpg(proc.pid, signal.SIGINT)
         rest = proc.communicate(timeout=60)[1]
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 0, rest
+    assert proc.returncode == 130, rest
+    assert rest.strip().splitlines()[-1] == "feeler: interrupted"
+    assert "Traceback" not in rest and "Exception" not in rest, rest
     s = json.loads(out.read_text())
-    assert s["classifications"] > 0 and s["seconds"] < 60
+    assert s["classifications"] > 0 and s["seconds"] < 60 and s["status"] == "interrupted"
     recording = read_mcap(rec)  # the summary and footer were written: a complete file
     assert recording.n_samples > 0
     assert not list(tmp_path.glob(".run.mcap.*.part"))
-    assert rings() == before
+    assert rings() <= before
 
 
 # -- the base's behaviours, on the pty robot through the real driver -------------------------
@@ -148,6 +158,14 @@ def pty_base():
         hub.close()
 
 
+def _result(seq: int, label: str) -> dict:
+    """A well-formed classifier result of window ``seq`` naming ``label``."""
+    return {"worker": "classifier", "kind": "nb", "classes": ["rough_carpet", "vinyl"],
+            "loglik": [-1.0, -2.0], "label": label, "start_sample": 200 * seq,
+            "end_sample": 200 * seq + 200, "start_s": 0.1 * seq, "end_s": 0.1 * seq + 0.1,
+            "sample_time_ns": 1, "published_ns": 2, "compute_us": 1.0, "seq": seq, "pid": 1}
+
+
 def _until(cond, timeout_s=10.0):
     deadline = time.monotonic() + timeout_s
     while not cond():
@@ -167,7 +185,7 @@ def _wheels(sim, n_before):
 def test_explore_backs_off_and_turns_on_a_bump(pty_base):
     import numpy as np
 
-    from feeler.cli.live import BaseBehaviour
+    from feeler.cli.live_run import BaseBehaviour
 
     sim, robot, hub, client = pty_base
     base = BaseBehaviour("explore", np.random.default_rng(0))
@@ -195,7 +213,8 @@ def test_explore_backs_off_and_turns_on_a_bump(pty_base):
 def test_transition_stops_the_robot_at_the_confirmed_terrain_change(pty_base):
     import numpy as np
 
-    from feeler.cli.live import CONFIRM_RESULTS, BaseBehaviour
+    from feeler.cli.live import CONFIRM_RESULTS
+    from feeler.cli.live_run import BaseBehaviour
 
     sim, robot, hub, client = pty_base
     base = BaseBehaviour("transition", np.random.default_rng(0))
@@ -203,7 +222,7 @@ def test_transition_stops_the_robot_at_the_confirmed_terrain_change(pty_base):
     wheels = []
     for seq, label in enumerate(labels):
         n = hub.received.get("result", 0)
-        client.publish("result", {"seq": seq, "pid": 1, "label": label, "end_s": 0.1 * seq})
+        client.publish("result", _result(seq, label))
         _until(lambda n=n: hub.received.get("result", 0) == n + 1)
         n_cmd = len(sim.commands())
         base.step(robot, client, 0.1 * seq)
@@ -231,7 +250,7 @@ def localized_run(tmp_path_factory):
     code = main(["live", "--robot", "pty", "--behaviour", "explore", "--localize", "particle",
                  "--seconds", "3", "--quiet", "--json", str(out), "--record", str(rec)])
     assert code == 0
-    assert rings() == before and not multiprocessing.active_children()
+    assert rings() <= before and not multiprocessing.active_children()
     return json.loads(out.read_text()), rec
 
 
@@ -289,3 +308,17 @@ def test_a_recorded_run_reads_back_with_dataset_info_and_convert(localized_run, 
     back, orig = read_npz(npz), read_recording(rec)
     assert back.n_samples == orig.n_samples and back.channels == ("wx", "wy")
     assert (back.samples == orig.samples).all() and orig.metadata["format"] == "mcap"
+
+
+def test_a_run_on_tcp_with_curve_keys_authenticates_every_part(tmp_path, capsys):
+    keys = tmp_path / "keys"
+    assert main(["live", "--make-keys", str(keys)]) == 0
+    assert {p.name for p in keys.iterdir()} == {"server.key", "server.key_secret", "client.key",
+                                               "client.key_secret", "authorized"}
+    out = tmp_path / "s.json"
+    assert main(["live", "--host", "127.0.0.1", "--keys", str(keys), "--robot", "sim",
+                 "--seconds", "2", "--quiet", "--json", str(out)]) == 0
+    s = json.loads(out.read_text())
+    assert s["classifications"] >= 10 and s["bad_messages"] == 0 and s["status"] == "ok"
+    assert main(["live", "--host", "0.0.0.0", "--allow-remote"]) == 2
+    assert "CURVE key directory (--keys DIR" in capsys.readouterr().err

@@ -189,6 +189,7 @@ class RingWriter:
         h[_HEARTBEAT_NS] = h[_COMMIT_NS] = time.monotonic_ns()
         h[_MAGIC] = MAGIC  # last: a reader sees a complete header or refuses the segment
         self.written = 0
+        self._unlinked = False
         atexit.register(self.close)
 
     def write(self, block) -> int:
@@ -229,17 +230,27 @@ class RingWriter:
         if self._shm is not None:
             self._hdr[_HEARTBEAT_NS] = time.monotonic_ns()
 
+    def unlink(self) -> None:
+        """Remove the segment's name now (safe from any thread, even during a write): readers
+        already attached keep reading what is there and are told the writer closed; nothing
+        new can attach. :meth:`close` still unmaps it."""
+        shm = self._shm
+        if shm is None or self._unlinked:
+            return
+        self._unlinked = True
+        self._hdr[_CLOSED] = 1
+        with contextlib.suppress(FileNotFoundError):
+            shm.unlink()
+
     def close(self) -> None:
         """Mark the ring closed for readers and unlink the segment (idempotent)."""
+        self.unlink()
         shm, self._shm = self._shm, None
         if shm is None:
             return
         atexit.unregister(self.close)
-        self._hdr[_CLOSED] = 1
         del self._hdr, self._data
         shm.close()
-        with contextlib.suppress(FileNotFoundError):
-            shm.unlink()
 
     def __enter__(self) -> RingWriter:
         return self
@@ -259,7 +270,10 @@ def _attach_readonly(name: str) -> mmap.mmap:
 
     fd = _posixshmem.shm_open("/" + name, os.O_RDONLY, mode=0o600)
     try:
-        return mmap.mmap(fd, os.fstat(fd).st_size, prot=mmap.PROT_READ)
+        size = os.fstat(fd).st_size
+        if size == 0:
+            raise ParameterError(f"shared memory {name!r} is empty: not a feeler sample ring")
+        return mmap.mmap(fd, size, prot=mmap.PROT_READ)
     finally:
         os.close(fd)
 
@@ -301,10 +315,24 @@ class RingReader:
         except FileNotFoundError:
             raise ParameterError(f"no sample ring named {name!r} (no such shared memory)") from None
         self.name = name
+        size = len(self._mm)
+        if size < HEADER_BYTES:
+            self.close()
+            raise ParameterError(f"shared memory {name!r} is not a feeler sample ring "
+                                 f"({size} bytes, shorter than its header)")
         hdr = _header(self._mm)
-        if len(self._mm) < HEADER_BYTES or int(hdr[_MAGIC]) != MAGIC:
+        if int(hdr[_MAGIC]) != MAGIC or int(hdr[_DTYPE]) not in _DTYPE_OF_CODE:
+            del hdr
             self.close()
             raise ParameterError(f"shared memory {name!r} is not a feeler sample ring")
+        n_ch, cap = int(hdr[_CHANNELS]), int(hdr[_CAPACITY])
+        need = HEADER_BYTES + n_ch * cap * _DTYPE_OF_CODE[int(hdr[_DTYPE])].itemsize
+        if n_ch < 1 or cap < 2 or size < need:
+            del hdr
+            self.close()
+            raise ParameterError(
+                f"shared memory {name!r}: a ring of {n_ch} channel(s) × {cap} samples needs "
+                f"{need} bytes, the segment has {size}")
         self._hdr = hdr
         self.n_channels = int(hdr[_CHANNELS])
         self.capacity = int(hdr[_CAPACITY])
@@ -439,6 +467,23 @@ class RingReader:
         self.cursor = a
         self._account(lost)
         return Chunk(np.empty((self.n_channels, 0), self.dtype), a, lost, t)
+
+    def read_range(self, start: int, end: int) -> Chunk | None:
+        """Samples ``[start, end)`` if the ring still holds them intact, else None (not yet
+        written, or overwritten); :class:`WriterGone` if they never will be."""
+        hdr = self._hdr
+        t = int(hdr[_COMMIT_NS])
+        c = int(hdr[_COMMIT])
+        if end > c:
+            self._check_writer()
+            return None
+        if start < c - self.capacity:
+            return None
+        out = self._copy(start, end)
+        if start < int(hdr[_CLAIM]) - self.capacity:
+            self.torn_reads += 1
+            return None
+        return Chunk(out, start, 0, t)
 
     def _account(self, lost: int) -> None:
         if lost:

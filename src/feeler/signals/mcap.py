@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import struct
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -44,11 +45,17 @@ logger = logging.getLogger(__name__)
 MAX_CHUNK_BYTES = 1 << 30
 
 
-def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
+def iter_mcap(path: str | os.PathLike, *, partial: bool = False,
+              cut: list | None = None) -> Iterator[Any]:
     """The records of the MCAP file ``path`` in order, chunks opened, every CRC checked.
 
     Yields ``mcap.records`` records (``Header``, ``Schema``, ``Channel``, ``Message``,
     ``Metadata``, ... ``DataEnd``, the summary records, ``Footer``).
+
+    With ``partial``, a file cut short (its writer was killed before closing it: the tail
+    ends inside a record, or before ``DataEnd``) yields everything up to its last complete
+    record, every chunk of it CRC-checked, logs a warning and appends the reason to ``cut``
+    (if given) instead of raising; a file with no complete chunk is still refused.
 
     Raises
     ------
@@ -57,12 +64,14 @@ def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
         longer than the file, a chunk claims more than :data:`MAX_CHUNK_BYTES`, or the file
         ends before its ``DataEnd`` record. The message names the file.
     """
+    from mcap.exceptions import EndOfFile, RecordLengthLimitExceeded
     from mcap.records import Chunk, DataEnd
     from mcap.stream_reader import StreamReader, breakup_chunk
 
     p = Path(path)
     ended = False
     crcs = 0  # CRC fields that were not 0 (a writer may keep none)
+    chunks = 0
     try:
         size = p.stat().st_size
         with open(p, "rb") as fh:
@@ -77,6 +86,7 @@ def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
                         )
                     crcs += record.uncompressed_crc != 0
                     yield from breakup_chunk(record, validate_crc=True)
+                    chunks += 1
                     continue
                 if isinstance(record, DataEnd):
                     ended = True
@@ -84,10 +94,20 @@ def iter_mcap(path: str | os.PathLike) -> Iterator[Any]:
                 yield record
     except DataError:
         raise
+    except (EndOfFile, RecordLengthLimitExceeded, struct.error) as exc:
+        if not (partial and chunks):
+            raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: "
+                            f"{exc})") from None
     except Exception as exc:  # the reader boundary: a damaged file fails in many ways
         raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
     if not ended:
-        raise DataError(f"{p}: the MCAP file ends before its data section does (truncated)")
+        if not (partial and chunks):
+            raise DataError(f"{p}: the MCAP file ends before its data section does (truncated)")
+        logger.warning("%s: cut short (its writer did not close it): read up to its last "
+                       "complete chunk (%d)", p, chunks)
+        if cut is not None:
+            cut.append(chunks)
+        return
     if not crcs:
         logger.warning("%s: the MCAP file carries no CRC (its writer kept none); damage to "
                        "its messages cannot be detected", p)
@@ -161,7 +181,7 @@ def _block(p: Path, topic: str, data: bytes) -> tuple[int, float, tuple[str, ...
 
 
 def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | None = None,
-              run_id: str | None = None) -> Recording:
+              run_id: str | None = None, partial: bool = False) -> Recording:
     """The samples of ``topic`` in the MCAP file ``path`` as one Recording.
 
     Parameters
@@ -173,6 +193,10 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
         The terrain of the whole recording (a live run records none).
     run_id : str, optional
         Default: the file's stem.
+    partial : bool, default=False
+        Read a recording whose writer was killed (the ``.<name>.*.part`` file
+        :class:`~feeler.runtime.record.McapRecorder` leaves) up to its last complete chunk;
+        ``metadata["truncated"]`` is then True. Without it such a file is refused.
 
     Returns
     -------
@@ -194,7 +218,8 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
     rate = channels = None
     info: dict[str, str] = {}
     ids: set[int] = set()
-    for record in iter_mcap(p):
+    cut: list = []
+    for record in iter_mcap(p, partial=partial, cut=cut):
         if isinstance(record, Channel) and record.topic == topic:
             if record.message_encoding != "json":
                 raise DataError(f"{p}: topic {topic} is {record.message_encoding!r}, not the "
@@ -220,4 +245,5 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
     x = np.concatenate([b for _, b in blocks], axis=1)
     kw = {"label": label} if label is not None else {}
     return Recording(x, rate, channels=channels, source=str(p), run_id=run_id or p.stem,
-                     metadata={**info, "format": "mcap", "first_sample": blocks[0][0]}, **kw)
+                     metadata={**info, "format": "mcap", "first_sample": blocks[0][0],
+                               **({"truncated": True} if cut else {})}, **kw)
