@@ -205,3 +205,14 @@ def test_dataset_info_and_convert_read_remapped_labelled_bags(tmp_path, bag_writ
     capsys.readouterr()
     assert main(["dataset", "info", str(bag), "--topic", "/imu/data:=/imu:=/x"]) == 2
     assert "expected TOPIC or SOURCE:=NAME" in _error_line(capsys)
+
+
+def test_cluster_reads_a_labelled_bag_by_its_labels_topic(tmp_path, bag_writer, capsys):
+    bag = _drive_bag(bag_writer, tmp_path / "drive", "/imu", seed=2)
+    out = tmp_path / "cluster.json"
+    assert main(["cluster", "--data", str(bag), "--topic", "/imu", "--labels-topic", "/terrain",
+                 "--window-s", "0.5", "--method", "gmm", "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    # the two terrains the /terrain messages name are the classes scored against
+    assert d["k"] == 2 and d["accuracy"] > 0.9
+    assert d["config"]["labels_topic"] == "/terrain"

@@ -15,7 +15,6 @@ from feeler.cli.common import (
     dump_json,
     progress,
 )
-from feeler.errors import ParameterError
 from feeler.experiments.clustering import SCALINGS, ClusterConfig, run_cell
 from feeler.models import CLUSTERERS
 from feeler.synth import SYNTHETIC_SEQUENCES
@@ -113,9 +112,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def cmd_cluster(args: argparse.Namespace) -> int:
     check_window_options(args)
-    if args.labels_topic is not None:  # the clustering record reads its data by its config
-        raise ParameterError("cluster does not take --labels-topic yet; convert the bags "
-                             "first: feeler dataset convert BAGS --labels-topic TOPIC --out DIR")
     cfg = ClusterConfig(
         data=str(args.data), method=args.method, window_s=args.window_s, hop_s=args.hop_s,
         straddle=args.straddle, k=args.k, classes=tuple(args.classes) if args.classes else None,
@@ -124,6 +120,7 @@ def cmd_cluster(args: argparse.Namespace) -> int:
         repeats=args.repeats, give_runs=args.give_runs, data_format=args.format,
         channels=tuple(args.channels) if args.channels else None, rate_hz=args.rate_hz,
         topics=tuple(args.topics) if args.topics else None, resample_hz=args.resample_hz,
+        labels_topic=args.labels_topic,
     )
     with progress(cfg.repeats, "seeds", enabled=cfg.repeats > 1) as tick:
         rec = run_cell(cfg, progress=tick)

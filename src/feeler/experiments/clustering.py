@@ -293,8 +293,9 @@ class ClusterConfig:
         Tell the method each window's run (``groups``: no pair of windows across a run
         boundary is compared). Off by default: on interleaved runs the boundaries are exactly
         the terrain changes, which the method should find by itself.
-    data_format, channels, rate_hz, topics, resample_hz
-        How to read a dataset (as :func:`feeler.signals.load_dataset`).
+    data_format, channels, rate_hz, topics, resample_hz, labels_topic
+        How to read a dataset (as :func:`feeler.signals.load_dataset`; ``labels_topic``: a
+        ``std_msgs/msg/String`` topic of ROS bags naming the terrain from each message on).
     """
 
     data: str
@@ -316,6 +317,7 @@ class ClusterConfig:
     rate_hz: float | None = None
     topics: tuple[str, ...] | None = None
     resample_hz: float | None = None
+    labels_topic: str | None = None
 
     def __post_init__(self) -> None:
         CLUSTERERS.get(self.method)  # unknown name: ParameterError listing the valid ones
@@ -387,7 +389,7 @@ def run_cell(config: ClusterConfig, *, command: str | None = None,
     cfg = config
     ds = None if cfg.synthetic else load_dataset(
         cfg.data, format=cfg.data_format, channels=cfg.channels, rate_hz=cfg.rate_hz,
-        topics=cfg.topics, resample_hz=cfg.resample_hz)
+        topics=cfg.topics, resample_hz=cfg.resample_hz, labels_topic=cfg.labels_topic)
     params = {"window": {"window": cfg.stat_window}}
     runs, seq, info = [], None, {}
     for seed in range(cfg.seed, cfg.seed + cfg.repeats):
