@@ -47,7 +47,7 @@ import _common
 logger = logging.getLogger("benchmarks.runtime")
 
 GOALS = {"ring_ns_per_slot": 300.0, "hub_rtt_us": 100.0, "nb_window_us": 20.0,
-         "mlp_window_us": 100.0}
+         "mlp_window_us": 100.0, "feeler_window_us": 100.0}
 BLOCK = 64
 N_CH = 2
 
@@ -220,18 +220,26 @@ def worker_costs(calls: int, repeats: int, seed: int) -> dict:
                                          seed=seed), window_s=1.0)
     nb = StationaryNaiveBayes().fit(wh.X, wh.y)
     mlp = make_model("mlp", channels=rod.channels, random_state=seed).fit(rod.X, rod.y)
+    feeler = make_model("feeler", channels=rod.channels, random_state=seed).fit(rod.X, rod.y)
     nb_lean, _ = compile_window_scorer(nb)
     mlp_lean, _ = compile_window_scorer(mlp)
+    feeler_lean, kind = compile_window_scorer(feeler)
+    assert kind == "feeler"
     xw = np.ascontiguousarray(wh.X[5], dtype=np.float32)  # as the ring hands it over
     xr = np.ascontiguousarray(rod.X[5], dtype=np.float32)
     np.testing.assert_allclose(nb_lean(xw), nb.predict_log_likelihood(xw[None])[0], rtol=1e-9)
     np.testing.assert_allclose(mlp_lean(xr), mlp.predict_log_proba(xr[None])[0], atol=1e-9)
+    np.testing.assert_allclose(np.exp(feeler_lean(xr)), feeler.predict_proba(xr[None])[0],
+                               atol=1e-12)
     fns = {
         "nb_lean": lambda: nb_lean(xw),
         "nb_sklearn": lambda: nb.predict_log_likelihood(xw[None]),
         "mlp_lean": lambda: mlp_lean(xr),
         "mlp_sklearn": lambda: mlp.predict_log_proba(xr[None]),
         "mlp_features_only": lambda: mlp.steps[0][1].transform(xr[None]),
+        "feeler_lean": lambda: feeler_lean(xr),
+        "feeler_sklearn": lambda: feeler.predict_proba(xr[None]),
+        "feeler_features_only": lambda: feeler.steps[0][1].transform(xr[None]),
     }
     times = {k: [] for k in fns}
     with threadpool_limits(limits=1):
@@ -286,7 +294,12 @@ def render(report: dict) -> str:
               f"{wk['mlp_lean']['best_us']:.1f} | {wk['mlp_sklearn']['best_us']:.1f} | ≤ "
               f"{GOALS['mlp_window_us']:.0f} ({mark('mlp')}) |",
               f"| rod, `FeatureExtractor.transform` alone | | "
-              f"{wk['mlp_features_only']['best_us']:.1f} | |", "",
+              f"{wk['mlp_features_only']['best_us']:.1f} | |",
+              f"| rod, 1 s = 4000 samples, feeler model log posterior | "
+              f"{wk['feeler_lean']['best_us']:.1f} | {wk['feeler_sklearn']['best_us']:.1f} | ≤ "
+              f"{GOALS['feeler_window_us']:.0f} ({mark('feeler')}) |",
+              f"| rod, its features (`MultibandFeatures.transform`, multiband + multiscale) "
+              f"alone | | {wk['feeler_features_only']['best_us']:.1f} | |", "",
               "## Machine", ""]
     lines += _common.machine_lines(report["machine"])
     return "\n".join(lines) + "\n"
@@ -330,6 +343,7 @@ def main(argv: list[str] | None = None) -> int:
         "hub": rt["hub"]["best_us"] <= GOALS["hub_rtt_us"],
         "nb": wk["nb_lean"]["best_us"] <= GOALS["nb_window_us"],
         "mlp": wk["mlp_lean"]["best_us"] <= GOALS["mlp_window_us"],
+        "feeler": wk["feeler_lean"]["best_us"] <= GOALS["feeler_window_us"],
     }
     report = {
         "command": _common.command(__file__, args_list), "date_utc": _common.utc_now(),

@@ -44,6 +44,24 @@ def test_the_mlp_scorer_is_predict_log_proba(rng, pca):
     np.testing.assert_allclose(s2(X[1]), two.predict_log_proba(X[1:2])[0], atol=1e-9)
 
 
+@pytest.mark.parametrize(("n_classes", "n_samples"), [(2, 400), (3, 200)])
+def test_the_feeler_scorer_is_its_log_proba(rng, n_classes, n_samples):
+    X, y = two_textures(rng, n=30, w=n_samples)
+    if n_classes == 3:  # softmax outputs; 200 samples: no multiscale block
+        y = np.where(np.arange(len(y)) % 3 == 0, "tiles", y)
+    model = make_model("feeler", channels=("wx", "wy"), random_state=0).fit(X, y)
+    assert model[0].multiscale_ == (n_samples >= 256)
+    score, kind = compile_window_scorer(model)
+    assert kind == "feeler"
+    windows = [np.ascontiguousarray(x, dtype=np.float32) for x in X[::5]]
+    got = np.array([score(x) for x in windows])
+    # one window at a time on both sides: the logistic regression's float32 product rounds
+    # differently for one row and for many
+    ref = np.log(np.maximum(np.concatenate([model.predict_proba(x[None]) for x in windows]),
+                            1e-300))
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12)
+
+
 def test_other_estimators_go_through_sklearn(rng):
     X, y = two_textures(rng, n=20)
     model = make_model("forest", channels=("wx", "wy"), random_state=0).fit(X, y)

@@ -435,6 +435,9 @@ def runtime_speed(root: Path) -> str:
         f"({wk['nb_sklearn']['best_us']:.0f}) | ≤ {goal['nb_window_us']:g} µs ({ok['nb']}) |",
         f"| 1 s rod window, the paper's MLP (scikit-learn) | {wk['mlp_lean']['best_us']:.0f} µs "
         f"({wk['mlp_sklearn']['best_us']:.0f}) | ≤ {goal['mlp_window_us']:g} µs ({ok['mlp']}) |",
+        *([f"| 1 s rod window, the feeler model (scikit-learn) | "
+           f"{wk['feeler_lean']['best_us']:.0f} µs ({wk['feeler_sklearn']['best_us']:.0f}) | "
+           f"≤ {goal['feeler_window_us']:g} µs ({ok['feeler']}) |"] if "feeler_lean" in wk else []),
     ])
 
 

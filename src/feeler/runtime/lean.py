@@ -13,6 +13,10 @@ fitted parameters of a model once and returns ``score(window) -> (n_classes,)``:
   the fitted parameters) on the one window, returning the **log posterior** ``log p(T | x)``
   (flat priors: the log-likelihood up to a constant the same for every class), floored at
   ``log 1e-300``;
+- the feeler model, ``MultibandFeatures → GuardedVote`` (``make_model("feeler")``):
+  :func:`feeler.models.fastpath_vote.compile_vote_proba` (the features, the boosted trees
+  walked in one compiled loop, the logistic regression, the mean), as log posteriors floored
+  at ``log 1e-300``;
 - anything else through scikit-learn (slower): ``predict_log_likelihood``, else
   ``log(predict_proba)`` floored at 1e-300 (finite, for JSON), else ``predict_log_proba``.
 
@@ -31,6 +35,7 @@ from sklearn.pipeline import Pipeline
 
 from feeler.errors import ParameterError
 from feeler.models import StationaryNaiveBayes, compile_proba
+from feeler.models.fastpath_vote import compile_vote_proba
 
 __all__ = ["compile_window_scorer"]
 
@@ -83,10 +88,9 @@ def _naive_bayes(nb: StationaryNaiveBayes) -> Scorer:
     return score
 
 
-def _mlp_pipeline(estimator) -> Scorer | None:
-    """The paper's pipeline through :func:`feeler.models.compile_proba` (its fitted arithmetic
-    without scikit-learn's per-call checks), as log posteriors floored at 1e-300."""
-    proba = compile_proba(estimator)
+def _log_posterior(proba) -> Scorer | None:
+    """A compiled ``proba(windows)`` as a scorer of one window: log posteriors floored at
+    1e-300 (``None`` if there is no compiled path)."""
     if proba is None:
         return None
     return lambda window: np.log(np.maximum(proba(window[np.newaxis])[0], 1e-300))
@@ -107,15 +111,18 @@ def _sklearn(estimator) -> Scorer:
 def compile_window_scorer(estimator) -> tuple[Scorer, str]:
     """``(score, kind)``: ``score(window (n_channels, n_samples)) -> (n_classes,)`` log scores.
 
-    ``kind`` is ``"naive-bayes"`` (log-likelihoods), ``"mlp"`` (log posteriors) or
-    ``"sklearn"`` (the estimator's own log scores, through its checks). Class order is that of
+    ``kind`` is ``"naive-bayes"`` (log-likelihoods), ``"mlp"`` or ``"feeler"`` (log
+    posteriors) or ``"sklearn"`` (the estimator's own log scores, through its checks). Class order is that of
     the estimator's ``classes_``.
     """
     steps = [s for _, s in estimator.steps] if isinstance(estimator, Pipeline) else [estimator]
     if len(steps) == 1 and isinstance(steps[0], StationaryNaiveBayes):
         return _naive_bayes(steps[0]), "naive-bayes"
-    scorer = _mlp_pipeline(estimator)
+    scorer = _log_posterior(compile_proba(estimator))
     if scorer is not None:
         return scorer, "mlp"
+    scorer = _log_posterior(compile_vote_proba(estimator))
+    if scorer is not None:
+        return scorer, "feeler"
     logger.info("no lean path for %s; scoring through scikit-learn", type(estimator).__name__)
     return _sklearn(estimator), "sklearn"
