@@ -15,7 +15,8 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "feeler"
-BASE = {"feeler", "feeler.errors", "feeler._registry", "feeler._files", "feeler._validation"}
+BASE = {"feeler", "feeler.errors", "feeler._registry", "feeler._files", "feeler._validation",
+        "feeler._numba"}
 ANY = "any"
 
 # package -> the feeler packages it may import (besides itself and the base modules)
@@ -122,11 +123,12 @@ def _modules_of(top: str) -> list[Path]:
 
 EXISTING = _top_level_names()
 PACKAGES = sorted(
-    n for n in EXISTING if n not in {"__init__", "errors", "_registry", "_files", "_validation"}
+    n for n in EXISTING
+    if n not in {"__init__", "errors", "_registry", "_files", "_validation", "_numba"}
 )
 
 
-BASE_FILES = ["__init__", "errors", "_registry", "_files", "_validation"]
+BASE_FILES = ["__init__", "errors", "_registry", "_files", "_validation", "_numba"]
 
 
 @pytest.mark.parametrize("package", [*PACKAGES, *BASE_FILES])

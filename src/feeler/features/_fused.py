@@ -14,11 +14,9 @@ lanes); they agree with the numpy reference to rounding, about ``1e-13`` relativ
 
 from __future__ import annotations
 
-import logging
-
 import numpy as np
-from numba import njit
 
+from feeler._numba import compiled
 from feeler.errors import DataError
 from feeler.features import paper8
 
@@ -26,18 +24,9 @@ __all__ = ["paper8_features"]
 
 _FLAGS = {"reassoc", "contract", "nsz"}
 
-logger = logging.getLogger(__name__)
 
 
-def _compiled(fn):
-    """``njit`` with the machine code cached on disk, or per process where nothing is writable
-    (numba then finds no cache location and refuses ``cache=True``: a read-only install and
-    home directory)."""
-    try:
-        return njit(cache=True, nogil=True, fastmath=_FLAGS)(fn)
-    except RuntimeError as exc:
-        logger.info("numba cannot cache %s (%s); compiling it once per process", fn.__name__, exc)
-        return njit(cache=False, nogil=True, fastmath=_FLAGS)(fn)
+_compiled = compiled(fastmath=_FLAGS)
 
 
 @_compiled

@@ -18,27 +18,20 @@ different summation order reorders them and changes the trees.
 
 from __future__ import annotations
 
-import logging
 import math
 
 import numpy as np
-from numba import njit
+
+from feeler._numba import compiled
 
 __all__ = ["multiband_features"]
 
-logger = logging.getLogger(__name__)
 
 _EPS = 1e-12
 _BLOCK_ROWS = 1024  # rows of (window, channel) per block: a few hundred kB per temporary
 
 
-def _compiled(fn):
-    """``njit`` with numpy's division semantics (0/0 is nan), cached on disk where writable."""
-    try:
-        return njit(cache=True, nogil=True, error_model="numpy")(fn)
-    except RuntimeError as exc:
-        logger.info("numba cannot cache %s (%s); compiling it once per process", fn.__name__, exc)
-        return njit(cache=False, nogil=True, error_model="numpy")(fn)
+_compiled = compiled(error_model="numpy")
 
 
 @_compiled

@@ -31,28 +31,29 @@ import math
 
 import numpy as np
 
-from feeler.localization._kernels import _compiled, _entry
+from feeler._numba import compiled
+from feeler.localization._kernels import _entry
 
 __all__ = ["fovea_fit", "fovea_pass", "propagate"]
 
 _TWO_PI = 2.0 * math.pi
 
 
-@_compiled
+@compiled
 def _wrap(theta):  # pragma: no cover - compiled
     """:func:`feeler.sim.kinematics.wrap_angle` of a scalar."""
     w = (theta + math.pi) % _TWO_PI - math.pi
     return -math.pi if w >= math.pi else w
 
 
-@_compiled
+@compiled
 def _matmul3(a, b, out):  # pragma: no cover - compiled
     for r in range(3):
         for k in range(3):
             out[r, k] = a[r, 0] * b[0, k] + a[r, 1] * b[1, k] + a[r, 2] * b[2, k]
 
 
-@_compiled
+@compiled
 def propagate(mu, P, delta, noise, mu_out, P_out):  # pragma: no cover - compiled
     """:func:`~feeler.localization.motion.propagate_gaussian` into ``mu_out`` (3,), ``P_out``
     (3, 3).
@@ -93,7 +94,7 @@ def propagate(mu, P, delta, noise, mu_out, P_out):  # pragma: no cover - compile
     mu_out[2] = _wrap(mu[2] + dt)
 
 
-@_compiled
+@compiled
 def _inverse3(P, out):  # pragma: no cover - compiled
     """``out = P⁻¹`` by the adjugate; returns ``log |det P|``."""
     c00 = P[1, 1] * P[2, 2] - P[1, 2] * P[2, 1]
@@ -112,7 +113,7 @@ def _inverse3(P, out):  # pragma: no cover - compiled
     return math.log(abs(det))
 
 
-@_compiled
+@compiled
 def fovea_pass(mu, P, n_sigma, half, grid, fixed, x0, y0, cell_m, code, contact, distance,
                free, code_lut, wpar, gpar, logpost, expo, geo):  # pragma: no cover - compiled
     """Log posterior on the fovea around ``N(mu, P)`` and the fit's exponents.
@@ -222,7 +223,7 @@ def fovea_pass(mu, P, n_sigma, half, grid, fixed, x0, y0, cell_m, code, contact,
     return imax
 
 
-@_compiled
+@compiled
 def fovea_fit(expo, geo, imax, P, extra, floor_L, mode_out, cov_out):  # pragma: no cover
     """Mode, covariance and log-mass from :func:`fovea_pass`'s weights (``expo`` after ``exp``).
 
@@ -325,7 +326,7 @@ def fovea_fit(expo, geo, imax, P, extra, floor_L, mode_out, cov_out):  # pragma:
     return math.log(tp)
 
 
-@_compiled
+@compiled
 def _inflate(cov, L):  # pragma: no cover - compiled
     """:func:`~feeler.localization.foveal.inflate` in place, ``L`` the floor's Cholesky factor."""
     Li = np.linalg.inv(L)

@@ -23,13 +23,11 @@ An observation is passed *encoded*:
 
 from __future__ import annotations
 
-import logging
 import math
 
 import numpy as np
-from numba import njit
 
-logger = logging.getLogger(__name__)
+from feeler._numba import compiled
 
 _TINY = 1e-30
 """Belief values below this are set to 0 (float32 subnormals start at 1.2e-38)."""
@@ -38,16 +36,7 @@ __all__ = ["encode_observation", "foveal_logpost", "loglik_poses", "loglik_table
            "prior_grid_spread"]
 
 
-def _compiled(fn):
-    """``njit`` with the machine code cached on disk, or per process where nothing is writable."""
-    try:
-        return njit(cache=True, nogil=True)(fn)
-    except RuntimeError as exc:  # pragma: no cover - read-only install
-        logger.info("numba cannot cache %s (%s); compiling it once per process", fn.__name__, exc)
-        return njit(cache=False, nogil=True)(fn)
-
-
-@_compiled
+@compiled
 def _entry(code, contact, distance, k, iy, ix, code_lut, wpar, gpar):  # pragma: no cover
     total = code_lut[code[k, iy, ix]]
     mask = contact[k, iy, ix]
@@ -65,7 +54,7 @@ def _entry(code, contact, distance, k, iy, ix, code_lut, wpar, gpar):  # pragma:
     return total
 
 
-@_compiled
+@compiled
 def loglik_table(code, contact, distance, free, code_lut, wpar, gpar, out):  # pragma: no cover
     """Fill ``out`` (n_headings, n_y, n_x) with the log-likelihood plus ``free[iy, ix]``."""
     n_k, n_y, n_x = out.shape
@@ -80,7 +69,7 @@ def loglik_table(code, contact, distance, free, code_lut, wpar, gpar, out):  # p
                     out[k, iy, ix] = -np.inf
 
 
-@_compiled
+@compiled
 def multiply_likelihood(belief, code, contact, distance, free, code_lut, wpar, gpar, offset
                         ):  # pragma: no cover - compiled
     """``belief *= exp(log L + free - offset)`` in place, values below ``_TINY`` flushed to 0;
@@ -112,7 +101,7 @@ def multiply_likelihood(belief, code, contact, distance, free, code_lut, wpar, g
     return total
 
 
-@_compiled
+@compiled
 def _index(x, y, th, x0, y0, cell_m, n_k, n_y, n_x, free):  # pragma: no cover - compiled
     fx = math.floor((x - x0) / cell_m)
     fy = math.floor((y - y0) / cell_m)
@@ -125,7 +114,7 @@ def _index(x, y, th, x0, y0, cell_m, n_k, n_y, n_x, free):  # pragma: no cover -
     return k, iy, ix
 
 
-@_compiled
+@compiled
 def loglik_poses(poses, x0, y0, cell_m, code, contact, distance, free, code_lut, wpar, gpar, out
                  ):  # pragma: no cover - compiled
     """Fill ``out`` (n,) with the log-likelihood at each pose (nearest table entry).
@@ -143,7 +132,7 @@ def loglik_poses(poses, x0, y0, cell_m, code, contact, distance, free, code_lut,
                                            gpar)
 
 
-@_compiled
+@compiled
 def foveal_logpost(mu, pinv, us, vs, phis, x0, y0, cell_m, code, contact, distance, free,
                    code_lut, wpar, gpar, out, poses):  # pragma: no cover - compiled
     """Log prior × likelihood on the egocentric fovea around ``mu``.
@@ -188,7 +177,7 @@ def foveal_logpost(mu, pinv, us, vs, phis, x0, y0, cell_m, code, contact, distan
                 i += 1
 
 
-@_compiled
+@compiled
 def encode_observation(ll, distance, confusion, min_prob, digits, consts, sigma, lut, code_lut,
                        wpar, gpar):  # pragma: no cover - compiled
     """:meth:`LikelihoodTables.encode <feeler.localization.tables.LikelihoodTables.encode>`'s
@@ -257,7 +246,7 @@ def encode_observation(ll, distance, confusion, min_prob, digits, consts, sigma,
     return 0
 
 
-@_compiled
+@compiled
 def prior_grid_spread(theta, pinv, us, vs, phis, out):  # pragma: no cover - compiled
     """Fill ``out`` (3, 3) with the spread about the centre of ``N(0, P)`` (``pinv = P⁻¹``)
     sampled on the fovea ``μ ⊕ (u, v, φ)`` of a prior whose heading is ``theta``."""

@@ -31,9 +31,9 @@ import math
 import numpy as np
 from scipy.ndimage import correlate1d, gaussian_filter1d
 
+from feeler._numba import compiled
 from feeler._validation import check_real
 from feeler.localization import _kernels
-from feeler.localization._kernels import _compiled
 from feeler.localization.base import LocalizationFilter, register
 from feeler.localization.motion import MotionNoise
 from feeler.localization.tables import LikelihoodTables
@@ -42,7 +42,7 @@ from feeler.sim.kinematics import wrap_angle
 __all__ = ["GridFilter", "blur", "shift_layers"]
 
 
-@_compiled
+@compiled
 def shift_layers(belief, shifts, out):  # pragma: no cover - compiled
     """``out[k]`` = ``belief[k]`` moved by ``shifts[k] = (sx, sy)`` whole cells, zero-filled."""
     n_k, n_y, n_x = belief.shape
@@ -58,7 +58,7 @@ def shift_layers(belief, shifts, out):  # pragma: no cover - compiled
                     out[k, iy, ix] = 0.0
 
 
-@_compiled
+@compiled
 def _normalise_mix(belief, free, valid, scale, floor):  # pragma: no cover - compiled
     """``belief = belief · scale (+ floor on free cells)``, 0 off ``valid`` (in place)."""
     n_k, n_y, n_x = belief.shape
@@ -75,7 +75,7 @@ def _normalise_mix(belief, free, valid, scale, floor):  # pragma: no cover - com
                     belief[k, iy, ix] = 0.0
 
 
-@_compiled
+@compiled
 def _layer_moments(belief, xs, ys, out):  # pragma: no cover - compiled
     """Per heading layer: ``[Σb, Σbx, Σby, Σbx², Σby², Σbxy]`` into ``out`` (n_k, 6)."""
     n_k, n_y, n_x = belief.shape
@@ -101,7 +101,7 @@ def _layer_moments(belief, xs, ys, out):  # pragma: no cover - compiled
         out[k, 3], out[k, 4], out[k, 5] = sxx, syy, sxy
 
 
-@_compiled
+@compiled
 def _three_tap_xy(a, side, axis):  # pragma: no cover - compiled
     """In place ``a ← side·(left + right) + (1 - 2 side)·a`` along axis 1 or 2, zero outside."""
     n_k, n_y, n_x = a.shape

@@ -26,13 +26,13 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from numba import njit
 from scipy.special import expit, softmax
 from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
+from feeler._numba import compiled
 from feeler.features import MultibandFeatures
 from feeler.models.selection import TopFeatures
 from feeler.models.vote import GuardedVote
@@ -42,14 +42,7 @@ __all__ = ["compile_vote_proba"]
 Proba = Callable[[np.ndarray], np.ndarray]
 
 
-def _jit(fn):
-    try:
-        return njit(cache=True, nogil=True)(fn)
-    except RuntimeError:  # nowhere to cache: compile once per process
-        return njit(cache=False, nogil=True)(fn)
-
-
-@_jit
+@compiled
 def _boost_raw(F, feature, threshold, left, right, leaf, value, missing_left, roots,
                baseline, out):  # pragma: no cover - compiled
     n, n_trees = F.shape[0], roots.shape[1]

@@ -30,9 +30,9 @@ import logging
 from collections.abc import Callable
 
 import numpy as np
-from numba import njit
 from sklearn.pipeline import Pipeline
 
+from feeler._numba import compiled
 from feeler.errors import ParameterError
 from feeler.models import StationaryNaiveBayes, compile_proba
 from feeler.models.fastpath_vote import compile_vote_proba
@@ -44,14 +44,7 @@ logger = logging.getLogger(__name__)
 Scorer = Callable[[np.ndarray], np.ndarray]
 
 
-def _jit(fn):
-    try:
-        return njit(cache=True, nogil=True)(fn)
-    except RuntimeError:  # nowhere to cache: compile once per process
-        return njit(cache=False, nogil=True)(fn)
-
-
-@_jit
+@compiled
 def _nb_loglik(x, low, inv_width, n_bins, table, diffs, out):  # pragma: no cover - compiled
     n_ch, n = x.shape
     n_cls = table.shape[2]
