@@ -278,7 +278,8 @@ def test_a_raising_on_frame_callback_sets_error_and_stops_the_wheels():
         _until(lambda: robot.error is not None)
         assert isinstance(robot.error, RuntimeError) and "callback bug" in str(robot.error)
         _until(lambda: not robot._thread.is_alive())
-        assert sim.commands()[-1][1] == STOP
+        # the stop was written before the reader ended; the simulator reads it a moment later
+        _until(lambda: sim.commands()[-1][1] == STOP)
         with pytest.raises(FeelerError, match="RuntimeError: callback bug"):
             robot.check()
 
