@@ -196,3 +196,12 @@ def test_a_hub_that_cannot_be_restarted_is_down_with_the_reason():
             assert sup.check() == ["hub"]  # it stays down: no restart loop
         finally:
             squatter.close()
+
+
+def test_importing_the_fork_server_preload_elsewhere_keeps_the_exit_status():
+    import subprocess
+    import sys
+
+    code = "import feeler.runtime._forkserver, sys; sys.exit(3)"
+    done = subprocess.run([sys.executable, "-c", code], timeout=60, check=False)
+    assert done.returncode == 3  # not 0: the fast exit is the fork server's alone
