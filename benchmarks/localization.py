@@ -1,7 +1,7 @@
 """Benchmark CrunchBot's tactile localisation filters against the speed goals.
 
 Measured side by side in one run on the default arena (``make_arena(rng=default_rng(seed))``,
-:data:`~feeler.sim.tactile.CRUNCHBOT_LAYOUT`, tables at 2 cm × 2 cm × 64 headings):
+:data:`~feeler.body.CRUNCHBOT_LAYOUT`, tables at 2 cm × 2 cm × 64 headings):
 
 1. **foveal step** -- ``FovealFilter.predict`` + ``update`` (11 × 11 × 11 = 1331 cells, 6
    observations: 2 floor + 4 object whiskers), and its core ``fovea_posterior`` alone;
@@ -51,6 +51,7 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import norm
 
+from feeler.body import CRUNCHBOT_LAYOUT, TactileObservation, wrap_angle
 from feeler.localization import (
     LikelihoodTables,
     MotionNoise,
@@ -58,8 +59,6 @@ from feeler.localization import (
     make_filter,
     propagate_gaussian,
 )
-from feeler.sim.kinematics import wrap_angle
-from feeler.sim.tactile import CRUNCHBOT_LAYOUT, TactileObservation
 from feeler.world.arena import make_arena
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

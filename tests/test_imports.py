@@ -1,10 +1,10 @@
-"""Import directions between pipeline stages (DESIGN.md, "Package layout").
+"""Import directions between pipeline stages (docs/design.md, "Packages and their imports").
 
 Each module under ``src/feeler`` is parsed with :mod:`ast`; every feeler package it imports
 must be allowed for its own package. ``feeler`` itself, ``feeler.errors`` and
 ``feeler._registry`` are shared base modules that any module may import (and that import only
 each other). Packages that do not exist yet are skipped; a package that is not in the table
-fails until it is added here and to DESIGN.md.
+fails until it is added here and to docs/design.md.
 """
 
 from __future__ import annotations
@@ -26,15 +26,16 @@ ALLOWED: dict[str, set[str] | str] = {
     "features": {"signals"},
     "models": {"features", "signals"},
     "evaluation": {"models", "features", "signals"},
+    "body": set(),  # poses, kinematics, sensor layouts, observation types: below everything
     "world": set(),
-    "sim": {"world", "signals", "synth"},
-    "control": {"sim", "models", "features", "signals"},
-    "localization": {"world", "sim"},
-    "runtime": {"signals", "features", "models", "localization", "control"},
-    "robots": {"sim"},
+    "sim": {"body", "world", "signals", "synth"},
+    "control": {"body", "sim", "models", "features", "signals"},
+    "localization": {"body", "world"},
+    "runtime": {"body", "signals", "features", "models", "localization", "control"},
+    "robots": {"body"},
     "experiments": {
-        "signals", "synth", "features", "models", "evaluation", "world", "sim", "control",
-        "localization", "robots",
+        "signals", "synth", "features", "models", "evaluation", "body", "world", "sim",
+        "control", "localization", "robots",
     },
     "reproduce": ANY,
     "viz": ANY,
@@ -143,11 +144,55 @@ def test_import_directions(package):
 
 def test_every_package_is_in_the_table():
     missing = sorted(set(PACKAGES) - set(ALLOWED))
-    assert not missing, f"packages without import rules: {missing} (add them here and to DESIGN.md)"
+    assert not missing, (
+        f"packages without import rules: {missing} (add them here and to docs/design.md)"
+    )
 
 
-def test_the_pipeline_packages_exist():
-    assert {"signals", "features", "models", "evaluation"} <= set(PACKAGES)
+def test_the_layout_document_exists_and_lists_every_package():
+    doc = SRC.parents[1] / "docs" / "design.md"
+    text = doc.read_text(encoding="utf-8")
+    unlisted = sorted(p for p in ALLOWED if f"`feeler.{p}`" not in text)
+    assert not unlisted, f"{doc} does not describe the packages {unlisted}"
+
+
+#: Packages that must run on a real robot or in a filter without the simulator.
+NEVER_SIM = ("robots", "localization")
+
+
+def sim_imports(source: str, module: str, is_package: bool = False) -> list[str]:
+    """The imports of feeler.sim (absolute or relative, anywhere) in ``source``."""
+    found = imported_modules(source, module, is_package)
+    return sorted(m for m in found if m == "feeler.sim" or m.startswith("feeler.sim."))
+
+
+@pytest.mark.parametrize("package", NEVER_SIM)
+def test_robots_and_localization_never_import_the_simulator(package):
+    files = _modules_of(package)
+    assert files, f"no modules found under {package}"
+    bad = {}
+    for path in files:
+        found = sim_imports(path.read_text(), module_name(path), path.name == "__init__.py")
+        if found:
+            bad[str(path.relative_to(SRC))] = found
+    assert not bad, f"feeler.{package} must not import feeler.sim: {bad}"
+
+
+@pytest.mark.parametrize("source", [
+    "from feeler.sim.kinematics import wrap_angle\n",
+    "import feeler.sim\n",
+    "from ..sim import tactile\n",
+    "from .. import sim\n",
+    "def f():\n    from feeler.sim.tactile import CRUNCHBOT_LAYOUT\n",
+])
+def test_the_simulator_check_finds_every_form_of_import(source):
+    assert sim_imports(source, "feeler.robots.create2")
+    assert sim_imports(source, "feeler.localization.tables")
+
+
+def test_the_simulator_check_passes_the_body_package():
+    assert sim_imports("from feeler.body import wrap_angle\nfrom ..body import compose\n",
+                       "feeler.robots.create2") == []
 
 
 # ------------------------------------------------------------------ the checker itself
@@ -170,6 +215,9 @@ def _check(source: str, module: str, is_package: bool = False) -> list[str]:
         ("feeler.world.maps", "from feeler.signals import Recording\n"),
         ("feeler.localization.grid", "from feeler.models import make_model\n"),
         ("feeler.robots.create2", "from feeler.control import contour\n"),
+        ("feeler.robots.create2", "from feeler.sim.kinematics import wrap_angle\n"),
+        ("feeler.localization.tables", "from ..sim import tactile\n"),
+        ("feeler.body.se2", "from feeler.world import World\n"),
         ("feeler.errors", "from feeler.signals import Recording\n"),
         ("feeler._files", "from feeler.signals import Recording\n"),
         ("feeler.experiments.table1", "from feeler.reproduce import report\n"),
@@ -194,6 +242,8 @@ def test_checker_finds_violations(module, source):
         ("feeler.viz.figures", "from feeler.evaluation import evaluate\nimport feeler.runtime\n"),
         ("feeler.cli.main", "from feeler.reproduce import giguere2009\n"),
         ("feeler._registry", "from feeler.errors import ParameterError\n"),
+        ("feeler.robots.create2", "from feeler.body import diff_drive_step_scalar\n"),
+        ("feeler.localization.tables", "from ..body import CRUNCHBOT_LAYOUT\n"),
     ],
 )
 def test_checker_accepts_allowed_imports(module, source):

@@ -214,8 +214,8 @@ def base_main(kind: str, port: str, endpoints: dict, behaviour: str, seed: int,
 
 def live_layout():
     """The live whiskered body: the stream's one floor whisker (CrunchBot's left one) and the
-    four object whiskers of :data:`~feeler.sim.tactile.CRUNCHBOT_LAYOUT`."""
-    from feeler.sim.tactile import CRUNCHBOT_LAYOUT, WhiskerLayout
+    four object whiskers of :data:`~feeler.body.CRUNCHBOT_LAYOUT`."""
+    from feeler.body import CRUNCHBOT_LAYOUT, WhiskerLayout
 
     lay = CRUNCHBOT_LAYOUT
     return WhiskerLayout(floor_xy_m=lay.floor_xy_m[:1], object_base_xy_m=lay.object_base_xy_m,
@@ -250,7 +250,7 @@ def make_observe(n_object: int, distance_sigma_m: float = 0.005):
     """``observe(result, contact)`` for :class:`~feeler.runtime.localize.LocalizationWorker`:
     the result's log-likelihoods as the floor whisker's row; contact distances (``None`` = no
     contact) when a ``contact`` message of the right length came with it."""
-    from feeler.sim.tactile import TactileObservation
+    from feeler.body import TactileObservation
 
     def observe(result: dict, contact: dict | None):
         d = np.full(n_object, np.nan)

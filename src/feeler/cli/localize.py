@@ -86,9 +86,9 @@ def register_localize(sim_subparsers: argparse._SubParsersAction) -> argparse.Ar
 
 def _record(cfg: LocalizationConfig, path: Path) -> dict:
     """Replay the first run into ``path`` for Foxglove; what was written."""
+    from feeler.body import CRUNCHBOT_LAYOUT
     from feeler.experiments.localization import build_setup, replay_first_run
     from feeler.foxglove.runs import LocalizationShow, recording
-    from feeler.sim.tactile import CRUNCHBOT_LAYOUT
 
     meta = {"command": "feeler sim localize", "filter": cfg.filter, "start": cfg.start,
             "seed": str(cfg.seed), "arena_seed": str(cfg.arena_seed), "run": "1"}

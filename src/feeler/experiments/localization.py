@@ -31,6 +31,7 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from feeler._validation import check_choice, check_int, check_odd, check_real
+from feeler.body import CRUNCHBOT_LAYOUT, wrap_angle
 from feeler.errors import ParameterError
 from feeler.experiments.record import ExperimentRecord, provenance
 from feeler.experiments.tactile_chain import (
@@ -42,8 +43,6 @@ from feeler.experiments.tactile_chain import (
 from feeler.experiments.tactile_episode import dead_reckoning, simulate_episode, track
 from feeler.localization import FILTERS, LikelihoodTables, MotionNoise
 from feeler.localization.likelihood import ObservationModel
-from feeler.sim.kinematics import wrap_angle
-from feeler.sim.tactile import CRUNCHBOT_LAYOUT
 from feeler.sim.whiskerbot import OdometryNoise
 from feeler.world import Arena, make_arena
 

@@ -20,6 +20,7 @@ import numpy as np
 from scipy import ndimage
 
 from feeler._validation import check_int, check_real
+from feeler.body import CRUNCHBOT_LAYOUT
 from feeler.errors import ParameterError
 from feeler.experiments.localization import (
     CONVERGED_M,
@@ -33,7 +34,6 @@ from feeler.experiments.tactile_chain import arena_confusion, make_observer, tra
 from feeler.experiments.tactile_episode import simulate_episode, track
 from feeler.localization import FILTERS, LikelihoodTables
 from feeler.localization.likelihood import ObservationModel
-from feeler.sim.tactile import CRUNCHBOT_LAYOUT
 from feeler.sim.whiskerbot import OdometryNoise, WhiskerBot
 from feeler.world import TerrainMap, Wall, World
 

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from feeler.body import TactileObservation
 from feeler.control.explore import ExploreConfig, Explorer
 from feeler.errors import ParameterError
 from feeler.sim.observers import Observer
-from feeler.sim.tactile import TactileObservation
 from feeler.sim.whiskerbot import OdometryNoise, WhiskerBot, compose_increment, random_free_pose
 from feeler.world.world import World
 

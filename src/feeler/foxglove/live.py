@@ -60,7 +60,7 @@ class LiveOutput:
     def __init__(self, recorder: Any = None, server: ServerSink | None = None, *,
                  world: Any = None, layout: Any = None) -> None:
         if layout is None:
-            from feeler.sim.tactile import CRUNCHBOT_LAYOUT as layout
+            from feeler.body import CRUNCHBOT_LAYOUT as layout
         self.recorder, self.server, self.world, self.layout = recorder, server, world, layout
         self.sink = Tee(RecorderSink(recorder) if recorder is not None else None, server)
         self._distances: list[float] | None = None

@@ -41,7 +41,7 @@ _TWO_PI = 2.0 * math.pi
 
 @compiled
 def _wrap(theta):  # pragma: no cover - compiled
-    """:func:`feeler.sim.kinematics.wrap_angle` of a scalar."""
+    """:func:`feeler.body.wrap_angle` of a scalar."""
     w = (theta + math.pi) % _TWO_PI - math.pi
     return -math.pi if w >= math.pi else w
 

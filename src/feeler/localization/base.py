@@ -22,10 +22,10 @@ from typing import ClassVar
 import numpy as np
 
 from feeler._registry import Registry
+from feeler.body import wrap_angle
 from feeler.errors import FeelerError, ParameterError
 from feeler.localization.motion import MotionNoise, as_increment, as_pose
 from feeler.localization.tables import LikelihoodTables
-from feeler.sim.kinematics import wrap_angle
 
 __all__ = ["DEFAULT_START_COV", "FILTERS", "LocalizationFilter", "make_filter"]
 
@@ -103,7 +103,7 @@ class LocalizationFilter:
         return self
 
     def update(self, observation) -> LocalizationFilter:
-        """Weigh the belief by the likelihood of a :class:`~feeler.sim.tactile.TactileObservation`."""
+        """Weigh the belief by the likelihood of a :class:`~feeler.body.TactileObservation`."""
         self._check_started()
         self._update(observation)
         return self

@@ -16,11 +16,11 @@ from __future__ import annotations
 import numpy as np
 
 from feeler._validation import check_real
+from feeler.body import wrap_angle
 from feeler.errors import ParameterError
 from feeler.localization.base import LocalizationFilter, register
 from feeler.localization.motion import MotionNoise, propagate_gaussian
 from feeler.localization.tables import LikelihoodTables
-from feeler.sim.kinematics import wrap_angle
 
 __all__ = ["EKFFilter", "expected_distances"]
 

@@ -45,7 +45,7 @@ from feeler.localization import _kernels
 from feeler.localization.base import LocalizationFilter, _as_cov, register
 from feeler.localization.motion import MotionNoise
 from feeler.localization.tables import EncodedObservation, LikelihoodTables
-from feeler.sim.kinematics import wrap_angle
+from feeler.body import wrap_angle
 
 __all__ = ["Fovea", "FovealFilter", "fit_mode", "fovea_posterior", "inflate", "quantisation_cov"]
 

@@ -33,11 +33,11 @@ from scipy.ndimage import correlate1d, gaussian_filter1d
 
 from feeler._numba import compiled
 from feeler._validation import check_real
+from feeler.body import wrap_angle
 from feeler.localization import _kernels
 from feeler.localization.base import LocalizationFilter, register
 from feeler.localization.motion import MotionNoise
 from feeler.localization.tables import LikelihoodTables
-from feeler.sim.kinematics import wrap_angle
 
 __all__ = ["GridFilter", "blur", "shift_layers"]
 

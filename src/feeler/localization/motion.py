@@ -1,8 +1,10 @@
-"""Odometry in SE(2): composing poses, odometry increments and their Gaussian noise.
+"""Odometry in SE(2): odometry increments, their Gaussian noise, Gaussian propagation.
 
-A pose is ``[x_m, y_m, theta_rad]`` in the world frame; many poses are ``(n, 3)``. An odometry
-**increment** ``δ = [dx_m, dy_m, dtheta_rad]`` is the motion since the previous inference step
-expressed in the robot's *previous* frame (``dx`` forward, ``dy`` to the left), so the new pose
+The pose algebra (:func:`compose`, :func:`between`, :func:`compose_jacobians`) lives in
+:mod:`feeler.body.se2` and is re-exported here. A pose is ``[x_m, y_m, theta_rad]`` in the
+world frame; many poses are ``(n, 3)``. An odometry **increment**
+``δ = [dx_m, dy_m, dtheta_rad]`` is the motion since the previous inference step expressed in
+the robot's *previous* frame (``dx`` forward, ``dy`` to the left), so the new pose
 is ``compose(pose, δ)``:
 
 .. math::
@@ -44,8 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from feeler._validation import check_int, check_real
+from feeler.body.se2 import between, compose, compose_jacobians
 from feeler.errors import ParameterError
-from feeler.sim.kinematics import wrap_angle
 
 __all__ = [
     "MotionNoise",
@@ -76,57 +78,6 @@ def as_increment(delta: object, name: str = "odometry") -> np.ndarray:
             f"frame, got {delta!r}"
         )
     return d
-
-
-def compose(pose: np.ndarray, delta: np.ndarray) -> np.ndarray:
-    """The pose reached from ``pose`` by the increment ``delta`` (``pose ⊕ delta``).
-
-    Parameters
-    ----------
-    pose : ndarray, shape (..., 3)
-        World poses ``[x_m, y_m, theta_rad]``.
-    delta : ndarray, shape (..., 3)
-        Increments in each pose's own frame; broadcast against ``pose``.
-
-    Returns
-    -------
-    ndarray, shape (..., 3)
-        Heading wrapped into ``[-π, π)``.
-    """
-    p = np.asarray(pose, dtype=float)
-    d = np.asarray(delta, dtype=float)
-    c, s = np.cos(p[..., 2]), np.sin(p[..., 2])
-    out = np.empty(np.broadcast_shapes(p.shape, d.shape))
-    out[..., 0] = p[..., 0] + c * d[..., 0] - s * d[..., 1]
-    out[..., 1] = p[..., 1] + s * d[..., 0] + c * d[..., 1]
-    out[..., 2] = wrap_angle(p[..., 2] + d[..., 2])
-    return out
-
-
-def between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The increment from pose ``a`` to pose ``b`` in ``a``'s frame (``a⁻¹ ⊕ b``).
-
-    ``compose(a, between(a, b))`` equals ``b`` (heading wrapped). Shapes ``(..., 3)``.
-    """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    c, s = np.cos(a[..., 2]), np.sin(a[..., 2])
-    ex, ey = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = c * ex + s * ey
-    out[..., 1] = -s * ex + c * ey
-    out[..., 2] = wrap_angle(b[..., 2] - a[..., 2])
-    return out
-
-
-def compose_jacobians(pose: np.ndarray, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Jacobians ``J = ∂(pose ⊕ δ)/∂pose`` and ``G = ∂(pose ⊕ δ)/∂δ``, each ``(3, 3)``."""
-    th = float(pose[2])
-    c, s = np.cos(th), np.sin(th)
-    dx, dy = float(delta[0]), float(delta[1])
-    J = np.array([[1.0, 0.0, -s * dx - c * dy], [0.0, 1.0, c * dx - s * dy], [0.0, 0.0, 1.0]])
-    G = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return J, G
 
 
 @dataclass(frozen=True)

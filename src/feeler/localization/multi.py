@@ -32,6 +32,7 @@ from scipy.ndimage import maximum_filter
 from scipy.special import logsumexp
 
 from feeler._validation import check_choice, check_int, check_odd, check_real
+from feeler.body import wrap_angle
 from feeler.localization.base import LocalizationFilter, _as_cov, register
 from feeler.localization.foveal import (
     Fovea,
@@ -42,7 +43,6 @@ from feeler.localization.foveal import (
 )
 from feeler.localization.motion import MotionNoise, propagate_gaussian
 from feeler.localization.tables import LikelihoodTables
-from feeler.sim.kinematics import wrap_angle
 
 __all__ = ["MultiFovealFilter", "fovea_modes"]
 

@@ -26,11 +26,11 @@ import numpy as np
 from scipy.special import logsumexp
 
 from feeler._validation import check_int, check_real
+from feeler.body import wrap_angle
 from feeler.errors import ParameterError
 from feeler.localization.base import LocalizationFilter, gaussian_moments, register
 from feeler.localization.motion import MotionNoise, compose
 from feeler.localization.tables import LikelihoodTables
-from feeler.sim.kinematics import wrap_angle
 
 __all__ = ["ParticleFilter", "effective_sample_size", "systematic_resample"]
 

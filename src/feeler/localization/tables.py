@@ -41,10 +41,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from feeler._validation import check_int, check_real
+from feeler.body import CRUNCHBOT_LAYOUT, TactileObservation, WhiskerLayout
 from feeler.errors import ParameterError
 from feeler.localization import _kernels
 from feeler.localization.likelihood import ObservationModel
-from feeler.sim.tactile import CRUNCHBOT_LAYOUT, TactileObservation, WhiskerLayout
 from feeler.world.world import World
 
 __all__ = ["EncodedObservation", "LikelihoodTables"]
@@ -156,7 +156,7 @@ class LikelihoodTables:
         world : World
             Terrain, walls and obstacles; the grid covers the terrain map.
         layout : WhiskerLayout
-            Where the whiskers sit (default :data:`~feeler.sim.tactile.CRUNCHBOT_LAYOUT`).
+            Where the whiskers sit (default :data:`~feeler.body.CRUNCHBOT_LAYOUT`).
         cell_m : float
             Side of a grid cell, m (> 0).
         n_headings : int

@@ -8,8 +8,9 @@ wheels and releases the port, thread or process behind it.
 
 Motion increments ``(dx_m, dy_m, dtheta_rad)`` are expressed in the robot's frame at the
 start of the increment (x forward, y left) and compose exactly in SE(2)
-(:func:`compose_motion`), so a consumer that asks rarely gets the same total as one that
-asks often.
+(:func:`feeler.body.compose_motion`, re-exported here with :func:`~feeler.body.wheel_speeds`
+and :func:`~feeler.body.twist_from_wheels`), so a consumer that asks rarely gets the same
+total as one that asks often.
 
 >>> import math
 >>> quarter = (1.0, 0.0, math.pi / 2)  # one metre ahead, then a left turn on the spot
@@ -22,48 +23,15 @@ asks often.
 from __future__ import annotations
 
 import abc
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from feeler._validation import check_real
+from feeler.body import compose_motion, twist_from_wheels, wheel_speeds
 from feeler.errors import ParameterError
 
 __all__ = ["Contacts", "Odometry", "Robot", "compose_motion", "twist_from_wheels", "wheel_speeds"]
-
-
-def wheel_speeds(v_mps: float, omega_radps: float, wheel_base_m: float) -> tuple[float, float]:
-    """Left and right wheel speeds, m/s, of a differential drive: ``v ∓ ω b / 2``."""
-    half = 0.5 * omega_radps * wheel_base_m
-    return v_mps - half, v_mps + half
-
-
-def twist_from_wheels(
-    left_mps: float, right_mps: float, wheel_base_m: float
-) -> tuple[float, float]:
-    """Forward speed, m/s, and turn rate, rad/s, of wheel speeds (the inverse of
-    :func:`wheel_speeds`)."""
-    return 0.5 * (left_mps + right_mps), (right_mps - left_mps) / wheel_base_m
-
-
-def compose_motion(
-    a: tuple[float, float, float], b: tuple[float, float, float]
-) -> tuple[float, float, float]:
-    """Motion ``a`` followed by motion ``b`` (given in the frame ``a`` ends in), in SE(2).
-
-    Parameters
-    ----------
-    a, b : (dx_m, dy_m, dtheta_rad)
-        Increments, each in the frame it starts from.
-
-    Returns
-    -------
-    (dx_m, dy_m, dtheta_rad)
-        The total, in ``a``'s starting frame; headings add without wrapping.
-    """
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2]
 
 
 @dataclass(frozen=True)

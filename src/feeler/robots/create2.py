@@ -47,8 +47,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from feeler._validation import check_real
+from feeler.body import diff_drive_step_scalar
 from feeler.errors import DataError, ParameterError
-from feeler.sim.kinematics import diff_drive_step_scalar
 
 __all__ = [
     "BAUD_RATE",
@@ -592,7 +592,7 @@ class EncoderOdometry:
     way (and unsigned readings work as well as signed ones). With wheel travels
     ``d_l = Δc_l · πD/508.8`` and ``d_r`` alike, the robot moved ``Δs = (d_l + d_r)/2`` along an
     arc turning ``Δθ = (d_r − d_l)/b`` (D = 72 mm, b = 235 mm); the arc is integrated exactly
-    (:func:`feeler.sim.kinematics.diff_drive_step_scalar`). The encoders are used rather than
+    (:func:`feeler.body.diff_drive_step_scalar`). The encoders are used rather than
     the OI's distance and angle packets (19/20), which are rounded per request and drift.
 
     Examples

@@ -5,7 +5,7 @@
 (the slave's path) as it would open ``/dev/ttyUSB0``. A thread reads the commands the client
 writes (Start, Safe, Full, Drive, Drive Direct, Sensors, Query List, Stream, Pause/Resume
 Stream, Stop; other opcodes are skipped with their data bytes), moves a body by exact
-differential-drive kinematics (:func:`feeler.sim.kinematics.diff_drive_step_scalar`),
+differential-drive kinematics (:func:`feeler.body.diff_drive_step_scalar`),
 integrates the wheel encoder counts (16-bit, wrapping) and sends a stream frame every 15 ms of
 simulated time. As on the robot, wheels move only in Safe or Full mode, and in Safe mode a
 wheel drop stops them and returns the OI to Passive.
@@ -37,9 +37,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from feeler._validation import check_real
+from feeler.body import diff_drive_step_scalar
 from feeler.errors import FeelerError, ParameterError
 from feeler.robots import create2 as oi
-from feeler.sim.kinematics import diff_drive_step_scalar
 
 __all__ = [
     "FAULT_KINDS", "FaultRates", "SentFrame", "SimulatedCreate2", "SimulatedCreate2Process",

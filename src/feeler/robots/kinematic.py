@@ -23,14 +23,14 @@ from collections.abc import Callable
 import numpy as np
 
 from feeler._validation import check_real
+from feeler.body import diff_drive_step_scalar, wrap_angle
 from feeler.robots.base import Contacts, Odometry, Robot, compose_motion, twist_from_wheels
-from feeler.sim.kinematics import diff_drive_step_scalar, wrap_angle
 
 __all__ = ["KinematicRobot"]
 
 
 class KinematicRobot(Robot):
-    """A differential-drive robot moved by :func:`feeler.sim.kinematics.diff_drive_step_scalar`.
+    """A differential-drive robot moved by :func:`feeler.body.diff_drive_step_scalar`.
 
     Parameters
     ----------

@@ -32,11 +32,11 @@ import numpy as np
 import serial
 
 from feeler._validation import check_choice, check_int, check_real
+from feeler.body import wrap_angle
 from feeler.errors import FeelerError, ParameterError
 from feeler.robots import create2 as oi
 from feeler.robots.base import Contacts, Odometry, Robot, compose_motion
 from feeler.robots.watchdog import DEFAULT_WATCHDOG_S, DriveWatchdog
-from feeler.sim.kinematics import wrap_angle
 
 __all__ = ["DEFAULT_PACKETS", "Create2Driver"]
 

@@ -7,9 +7,9 @@ in SE(2),
 
 ``(x, y, θ) ∘ (dx, dy, dθ) = (x + cos θ dx − sin θ dy,  y + sin θ dx + cos θ dy,  θ + dθ)``,
 
-not a sum of the components. :class:`OdometryIntegrator` keeps one accumulated motion per
-consumer, so consumers that ask at different rates each get exactly the motion since they last
-asked.
+not a sum of the components (:func:`feeler.body.compose_motion`). :class:`OdometryIntegrator`
+keeps one accumulated motion per consumer, so consumers that ask at different rates each get
+exactly the motion since they last asked.
 
 >>> a = compose(np.array([1.0, 0.0, np.pi / 2]), np.array([1.0, 0.0, 0.0]))
 >>> np.round(a, 12).tolist()
@@ -18,34 +18,22 @@ asked.
 
 from __future__ import annotations
 
-import math
 from collections import OrderedDict
 
 import numpy as np
 
+from feeler.body import compose_motion, wrap_angle
+
 __all__ = ["OdometryIntegrator", "compose", "wrap_angle"]
-
-
-def wrap_angle(theta_rad: float) -> float:
-    """``theta_rad`` wrapped to ``[-π, π)``."""
-    return (theta_rad + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a ∘ b``: motion ``b`` (expressed in the frame reached by ``a``) after motion ``a``.
 
-    Parameters
-    ----------
-    a, b : ndarray, shape (3,)
-        ``[x_m, y_m, theta_rad]``.
-
-    Returns
-    -------
-    ndarray, shape (3,)
-        The angle is not wrapped (a consumer may want whole turns).
+    :func:`feeler.body.compose_motion` as an array: shape ``(3,)``, the angle not wrapped (a
+    consumer may want whole turns).
     """
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return np.array([a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2]])
+    return np.array(compose_motion(a, b))
 
 
 class OdometryIntegrator:

@@ -1,5 +1,8 @@
-"""Simulation: kinematics, a robot with sensor mounts, terrain sensors and the environment.
+"""Simulation: terrain sensors, whisker contacts, the whiskered robot and the environment.
 
+The body it simulates — poses, kinematics, sensor layouts, observation types — is
+:mod:`feeler.body`; the names below that come from there (``diff_drive_step``, ``wrap_angle``,
+``Robot`` = :class:`feeler.body.MountLayout`, ``SensorMount``) stay importable from here.
 :func:`diff_drive_step` moves poses along exact arcs; a :class:`Robot` places its
 :class:`SensorMount` s in the world; a :class:`TerrainSensor` (:class:`PlaybackSensor` of
 recorded test runs, or :class:`SyntheticSensor`) emits the signal of the terrain under each

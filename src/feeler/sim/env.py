@@ -55,9 +55,9 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from feeler._validation import check_choice, check_real
+from feeler.body import MountLayout as Robot
+from feeler.body import diff_drive_step_scalar, wrap_angle
 from feeler.errors import DataError, ParameterError
-from feeler.sim.kinematics import diff_drive_step_scalar, wrap_angle
-from feeler.sim.robot import Robot
 from feeler.sim.sensors import TerrainSensor
 from feeler.world import OUTSIDE, OUTSIDE_NAME, TerrainMap
 
@@ -114,7 +114,7 @@ class ContourEnv(gymnasium.Env):
     start_pose : array_like, shape (3,)
         ``[x_m, y_m, theta_rad]`` at :meth:`reset`.
     robot : Robot, optional
-        Default: the paper's two rod sensors (:data:`~feeler.sim.robot.DEFAULT_MOUNTS`).
+        Default: the paper's two rod sensors (:data:`~feeler.body.DEFAULT_MOUNTS`).
     dt_s : float
         Control period, s.
     max_speed_mps, max_turn_radps : float

@@ -29,8 +29,8 @@ from typing import Protocol
 
 import numpy as np
 
+from feeler.body import TactileObservation
 from feeler.errors import ParameterError
-from feeler.sim.tactile import TactileObservation
 from feeler.sim.whiskerbot import FloorTrace, WhiskerBot
 from feeler.synth.sensor import quantize
 from feeler.synth.whisker import RATE_HZ, whisker_brush_signal, whisker_contact

@@ -1,10 +1,10 @@
 """CrunchBot in simulation: a round differential-drive base carrying six whiskers.
 
 The body (TAROS 2011): an iRobot Create base, a disc of radius 0.17 m, with the whisker layout
-of :data:`feeler.sim.tactile.CRUNCHBOT_LAYOUT` (two floor whiskers at the outer sides, four
+of :data:`feeler.body.CRUNCHBOT_LAYOUT` (two floor whiskers at the outer sides, four
 object whiskers on the front rim). :class:`WhiskerBot` moves it through a :class:`World`:
 
-* **Drive.** Unicycle kinematics (:func:`~feeler.sim.kinematics.diff_drive_step`) in physics
+* **Drive.** Unicycle kinematics (:func:`~feeler.body.diff_drive_step`) in physics
   sub-steps of ``dt_s / n_substeps``.
 * **Collisions.** The body is a disc; a sub-step that would bring it within ``body_radius_m``
   of a wall or obstacle edge (or inside an obstacle) is cut back by bisection to the last free
@@ -34,9 +34,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from feeler._validation import check_int, check_real
+from feeler.body import (
+    CRUNCHBOT_LAYOUT,
+    WhiskerLayout,
+    between_motion,
+    compose_motion,
+    diff_drive_step_scalar,
+    wrap_angle,
+)
 from feeler.errors import ParameterError
-from feeler.sim.kinematics import diff_drive_step_scalar, wrap_angle
-from feeler.sim.tactile import CRUNCHBOT_LAYOUT, WhiskerLayout
 from feeler.world.world import World
 
 __all__ = [
@@ -102,19 +108,16 @@ class OdometryNoise:
 def relative_increment(prev: np.ndarray, new: np.ndarray) -> np.ndarray:
     """The motion from pose ``prev`` to pose ``new`` in ``prev``'s frame, ``[dx, dy, dθ]``.
 
-    ``dx, dy = R(-θ_prev) (xy_new - xy_prev)``, ``dθ = wrap(θ_new - θ_prev)``.
+    ``dx, dy = R(-θ_prev) (xy_new - xy_prev)``, ``dθ = wrap(θ_new - θ_prev)``
+    (:func:`feeler.body.between_motion`).
     """
-    c, s = math.cos(prev[2]), math.sin(prev[2])
-    ex, ey = new[0] - prev[0], new[1] - prev[1]
-    return np.array([c * ex + s * ey, -s * ex + c * ey, wrap_angle(new[2] - prev[2])])
+    return np.array(between_motion(prev, new))
 
 
 def compose_increment(pose: np.ndarray, inc: np.ndarray) -> np.ndarray:
     """Pose ``pose`` moved by ``inc = [dx, dy, dθ]`` given in its own frame (inverse of
-    :func:`relative_increment`)."""
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    return np.array([pose[0] + c * inc[0] - s * inc[1], pose[1] + s * inc[0] + c * inc[1],
-                     wrap_angle(pose[2] + inc[2])])
+    :func:`relative_increment`; :func:`feeler.body.compose_motion`, heading wrapped)."""
+    return np.array(compose_motion(pose, inc, wrap=True))
 
 
 @dataclass(frozen=True, eq=False)
@@ -327,6 +330,6 @@ def odometry_error_fractions(noise: OdometryNoise, rng: np.random.Generator, *, 
         bot.reset(np.array([1.0, 1.0, 0.0]), rng=rng)
         for _ in range(n_steps):
             bot.step(0.0, turn_rad / n_steps, 1.0)
-        err = (bot.odometry_pose[2] - bot.pose[2] + math.pi) % (2 * math.pi) - math.pi
+        err = wrap_angle(bot.odometry_pose[2] - bot.pose[2])
         turn[i] = abs(err) / turn_rad
     return line, turn

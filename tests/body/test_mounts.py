@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from feeler.body import DEFAULT_MOUNTS, SensorMount
+from feeler.body import MountLayout as Robot
 from feeler.errors import ParameterError
-from feeler.sim import DEFAULT_MOUNTS, Robot, SensorMount
 
 
 def test_default_mounts_are_the_papers():

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from feeler.body import CRUNCHBOT_LAYOUT, TactileObservation, WhiskerLayout
 from feeler.errors import ParameterError
-from feeler.sim.tactile import CRUNCHBOT_LAYOUT, TactileObservation, WhiskerLayout
 
 
 def test_layout_points_rotate_with_the_pose():

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from feeler.body import diff_drive_step, diff_drive_step_scalar, wrap_angle
 from feeler.errors import ParameterError
-from feeler.sim import diff_drive_step, diff_drive_step_scalar, wrap_angle
 
 
 def test_straight_line_moves_along_the_heading():
