@@ -9,11 +9,13 @@ Each step, exactly as the paper describes it:
    robot's heading over ``width_m`` (0.25 m) and ``φ ∈ [-half_angle, +half_angle]`` (±π/4),
    the grid pose being ``μ ⊕ (u, v, φ)``;
 3. **new Gaussian**: mean = the grid posterior's **mode**; covariance = the posterior's spread
-   about the mode, ``Σ_i w_i (x_i - mode)(x_i - mode)ᵀ``, plus a small covariance ``extra_cov``
-   for the quantisation of the mode (default: ``step²/12`` per axis, the variance of a
-   position uniform over one grid cell). With ``covariance="fovea"`` the covariance is instead
-   inflated to at least the fovea's size (``±2σ`` = the fovea's half widths), which the paper
-   found worked as well.
+   about the mode, ``Σ_i w_i (x_i - mode)(x_i - mode)ᵀ``, plus ``extra_cov``. By default
+   (``extra_cov=None``) that is :func:`quantisation_cov`: the prior's covariance ``P`` minus
+   the spread of the prior alone on the same grid about its centre (eigenvalues clipped at 0)
+   — the variance the grid's truncation and sampling cannot see, so a flat likelihood gives
+   back ``P`` exactly. With ``covariance="fovea"`` the covariance is instead inflated to at
+   least the fovea's size (``±2σ`` = the fovea's half widths), which the paper found worked as
+   well.
 
 The default fovea has the paper's fixed size. Its cells (2.5 cm, π/20 rad for 11 cells) are
 coarser than a tracked belief (odometry adds about 2 mm and 6 mrad per 0.1 s step): a prior
@@ -40,12 +42,12 @@ import math
 import numpy as np
 
 from feeler._validation import check_choice, check_odd, check_real
+from feeler.body import wrap_angle
 from feeler.localization import _fovea_kernels as _fk
 from feeler.localization import _kernels
 from feeler.localization.base import LocalizationFilter, _as_cov, register
 from feeler.localization.motion import MotionNoise
 from feeler.localization.tables import EncodedObservation, LikelihoodTables
-from feeler.body import wrap_angle
 
 __all__ = ["Fovea", "FovealFilter", "fit_mode", "fovea_posterior", "inflate", "quantisation_cov"]
 
@@ -152,8 +154,9 @@ class FovealFilter(LocalizationFilter):
     half_angle_rad : float
         Heading half-range of the fovea, rad (paper: π/4).
     extra_cov : array_like, shape (3, 3), optional
-        Added to the spread about the mode; default ``diag(step²) / 12`` of the grid used
-        (the quantisation of the mode).
+        Added to the spread about the mode. Default (None): :func:`quantisation_cov`, the
+        prior's covariance minus the prior's own spread on the grid used (the part of the
+        prior the grid cannot resolve), recomputed each step.
     covariance : {"spread", "fovea"}
         ``"fovea"`` inflates the covariance to at least the fovea's size.
     n_sigma : float, optional
