@@ -87,7 +87,17 @@ def test_the_physical_presets_are_the_ten_surfaces_without_the_pull():
         eff = effective_preset(name, difficulty=1.0, model="physical")
         assert eff == dataclasses.replace(p, patchiness=p.patchiness)
     # the calibrated model pulls wood towards untiled linoleum
-    assert effective_preset("wood", difficulty=1.0) != ROD_PRESETS.get("wood")
+    assert effective_preset("wood", difficulty=1.0, model="calibrated") != ROD_PRESETS.get("wood")
+
+
+def test_the_preset_functions_default_to_the_physical_model_as_every_experiment():
+    from feeler.synth.presets import get_preset, preset_registry
+
+    assert preset_registry() is PHYSICAL_PRESETS
+    assert get_preset("wood") == PHYSICAL_PRESETS.get("wood")
+    assert get_preset("wood") != get_preset("wood", "calibrated")
+    p = PHYSICAL_PRESETS.get("wood")
+    assert effective_preset("wood") == dataclasses.replace(p, patchiness=p.patchiness)
 
 
 def test_the_linoleums_share_their_floor_and_differ_by_finish_and_joints():

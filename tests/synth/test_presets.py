@@ -91,7 +91,8 @@ def test_blend_is_geometric_for_positive_and_linear_for_other_fields():
 def test_difficulty_zero_is_the_base_preset_even_with_an_rng():
     for name in PAPER_NAMES:
         base = ROD_PRESETS.get(name)
-        eff = effective_preset(name, difficulty=0.0, rng=np.random.default_rng(0))
+        eff = effective_preset(name, difficulty=0.0, rng=np.random.default_rng(0),
+                               model="calibrated")
         assert eff == dataclasses.replace(base, patchiness=0.0)
 
 
@@ -105,17 +106,18 @@ def _log_distance(p: SurfacePreset, q: SurfacePreset) -> float:
 def test_difficulty_pulls_confusable_surfaces_together():
     partner = ROD_PRESETS.get("untiled_linoleum")
     dists = [
-        _log_distance(effective_preset("wood", difficulty=d), partner) for d in (0.0, 1.0, 3.0)
+        _log_distance(effective_preset("wood", difficulty=d, model="calibrated"), partner)
+        for d in (0.0, 1.0, 3.0)
     ]
     assert dists[0] > dists[1] > dists[2] > 0  # closer, never identical
     # surfaces without partners are not pulled
     assert "grass" not in CONFUSIONS
-    g = effective_preset("grass", difficulty=3.0)
+    g = effective_preset("grass", difficulty=3.0, model="calibrated")
     assert g.roughness_rms_m == ROD_PRESETS.get("grass").roughness_rms_m
 
 
 def test_pull_weights_are_capped():
-    eff = effective_preset("terrazzo", difficulty=1000.0)
+    eff = effective_preset("terrazzo", difficulty=1000.0, model="calibrated")
     base = ROD_PRESETS.get("terrazzo")
     parts = [(ROD_PRESETS.get(n), w) for n, w in CONFUSIONS["terrazzo"]]
     total = sum(w for _, w in parts)
@@ -147,4 +149,4 @@ def test_run_to_run_perturbation_depends_on_the_rng_and_scales_with_difficulty()
 
 def test_negative_difficulty_is_refused():
     with pytest.raises(ParameterError, match="difficulty must be a finite number >= 0, got -1"):
-        effective_preset("grass", difficulty=-1)
+        effective_preset("grass", difficulty=-1, model="calibrated")

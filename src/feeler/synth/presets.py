@@ -289,13 +289,14 @@ _RUN_SIGMA: Mapping[str, float] = MappingProxyType({
 })
 
 
-def preset_registry(model: str = "calibrated") -> Registry[SurfacePreset]:
+def preset_registry(model: str = "physical") -> Registry[SurfacePreset]:
     """The surface presets of a rod model: :data:`ROD_PRESETS` or the physical ones.
 
     Parameters
     ----------
     model : {"calibrated", "physical"}
-        See :data:`ROD_MODELS`.
+        See :data:`ROD_MODELS`; default ``"physical"``, as every experiment and synthetic
+        dataset of feeler.
     """
     check_choice("rod_model", model, ROD_MODELS)
     if model == "physical":
@@ -305,8 +306,9 @@ def preset_registry(model: str = "calibrated") -> Registry[SurfacePreset]:
     return ROD_PRESETS
 
 
-def get_preset(surface: str | SurfacePreset, model: str = "calibrated") -> SurfacePreset:
-    """Return ``surface`` itself or the preset of that name in the rod ``model``'s registry."""
+def get_preset(surface: str | SurfacePreset, model: str = "physical") -> SurfacePreset:
+    """Return ``surface`` itself or the preset of that name in the rod ``model``'s registry
+    (default ``"physical"``, as every experiment)."""
     if isinstance(surface, SurfacePreset):
         return surface
     return preset_registry(model).get(surface)
@@ -370,7 +372,7 @@ def perturb_preset(
 
 def effective_preset(
     surface: str | SurfacePreset, *, difficulty: float = 1.0, rng: np.random.Generator | None = None,
-    model: str = "calibrated",
+    model: str = "physical",
 ) -> SurfacePreset:
     """The parameters one run actually uses at a given ``difficulty``.
 
@@ -386,7 +388,8 @@ def effective_preset(
     rng : numpy.random.Generator, optional
         Draws the run-to-run variation; without it only the pull is applied.
     model : {"calibrated", "physical"}
-        The rod model (:data:`ROD_MODELS`). ``physical`` has no pull: surfaces are alike only
+        The rod model (:data:`ROD_MODELS`, default ``"physical"`` as every experiment).
+        ``physical`` has no pull: surfaces are alike only
         where their physical parameters are, and a run's spread is that of
         :data:`feeler.synth.physical.PHYSICAL_RUN_SIGMA`.
     """
