@@ -117,3 +117,27 @@ def test_report_has_the_cross_law_tables(tiny_report):
     assert f"{cell['mae_mm']:.2f} [{cell['std_error_mm']['combined']:.2f}]" in md
     saved = json.loads((out / "results.json").read_text())
     assert len(saved["distance_laws"]) == 2
+
+
+def test_every_row_with_a_paper_figure_or_a_goal_is_compared(tiny_report):
+    from feeler.reproduce.targets_whisker import (
+        LOCALIZATION_GOALS,
+        crunchbot2011_targets,
+        localization_targets,
+    )
+
+    from .test_shortfalls import assert_every_figure_row_is_a_target
+
+    out, res, _ = tiny_report
+    md = (out / "report.md").read_text()
+    loc = localization_targets(res["localization"]["table"])
+    targets = crunchbot2011_targets(res, crunchbot2011.PAPER) + loc
+    assert assert_every_figure_row_is_a_target(md, targets) == 5  # 4 whiskers and combined
+    # Lepora et al.'s best window (500 ms) is in the tiny sweep, the good one (100 ms) is not
+    assert sum(t.source == "Lepora et al. 2010" for t in targets) == 2
+    goals = sum(1 for d in res["localization"]["table"] for g in LOCALIZATION_GOALS
+                if d["start"] == g[0] and d["filter"] in g[1])
+    assert goals > 0 and len(loc) == goals
+    section = md.split("## Where feeler falls short, and why")[1]
+    for t in targets:
+        assert (f"| {t.what} |" in section) is t.missed, t.what

@@ -134,3 +134,19 @@ def test_bad_config_is_refused():
         Giguere2009Config(n_splits=0)
     with pytest.raises(ParameterError, match="windows_s must be positive"):
         Giguere2009Config(windows_s=(-1.0,))
+
+
+def test_every_row_with_a_paper_figure_is_compared(tiny_report):
+    from feeler.reproduce.targets_rod import giguere2009_targets
+
+    from .test_shortfalls import assert_every_figure_row_is_a_target
+
+    out, res, _ = tiny_report
+    md = (out / "report.md").read_text()
+    targets = giguere2009_targets(res, giguere2009.PAPER, windows_s=(1.0, 2.0))
+    n = assert_every_figure_row_is_a_target(md, targets)
+    assert n >= 2 + 10 + 3 + 4  # Table I (1 s), ten surfaces, Table II, contour
+    section = md.split("## Where feeler falls short, and why")[1].split("\n## ")[0]
+    assert f"All {len(targets)} rows" in section
+    for t in targets:
+        assert (f"| {t.what} |" in section) is t.missed, t.what

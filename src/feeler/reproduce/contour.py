@@ -20,7 +20,10 @@ from feeler.signals import Recording
 from feeler.viz import save_figure
 from feeler.viz.trajectory import trajectory_figure
 
-__all__ = ["add_contour_section", "run_contour_experiment"]
+__all__ = ["CONTOUR", "add_contour_section", "inner_outer", "run_contour_experiment", "sensor_rows"]
+
+#: The section's heading.
+CONTOUR = "§V and Fig. 8 — contour following"
 
 
 def run_contour_experiment(
@@ -70,10 +73,27 @@ def run_contour_experiment(
     }
 
 
+def inner_outer(setup: dict[str, Any]) -> tuple[str, str]:
+    """Which of feeler's sensors runs on the inside of most curves, and which outside."""
+    ccw = setup.get("track_direction", "counter-clockwise") == "counter-clockwise"
+    return ("left", "right") if ccw else ("right", "left")
+
+
+def sensor_rows(setup: dict[str, Any]) -> list[tuple[str, str, str]]:
+    """The table's on-track rows: ``(label, feeler's sensor, key of PAPER_CONTOUR)``."""
+    inner, outer = inner_outer(setup)
+    return [
+        (f"inner sensor on the track (%) — feeler's {inner}, the paper's right (assumed)",
+         inner, "right_on_track_percent"),
+        (f"outer sensor on the track (%) — feeler's {outer}, the paper's left (assumed)",
+         outer, "left_on_track_percent"),
+    ]
+
+
 def add_contour_section(report: Report, results: dict[str, Any]) -> None:
     """Add the contour-following section (table beside the paper's, Fig. 8) to ``report``."""
     res, setup, cfg = results["result"], results["setup"], results["config"]
-    report.heading("§V and Fig. 8 — contour following")
+    report.heading(CONTOUR)
     report.paragraph(
         f"A robot with two rod sensors at (0.6, ±0.6) m follows a {setup['track_length_m']:.0f} m "
         "loop of paving on grass blind, by feel: forward at 1 m/s; when a sensor is classified "
@@ -86,8 +106,7 @@ def add_contour_section(report: Report, results: dict[str, Any]) -> None:
         "lag of a 1 s window) the controller's choices are documented in "
         "`feeler.control.contour`."
     )
-    ccw = setup.get("track_direction", "counter-clockwise") == "counter-clockwise"
-    inner, outer = ("left", "right") if ccw else ("right", "left")
+    inner, outer = inner_outer(setup)
     report.paragraph(
         f"The track is driven {setup.get('track_direction', 'counter-clockwise')}, so the "
         f"{inner} sensor runs on the inside of most curves and the {outer} one meets the outer "
@@ -98,10 +117,8 @@ def add_contour_section(report: Report, results: dict[str, Any]) -> None:
     report.table(
         ["", "paper", "feeler"],
         [
-            [f"inner sensor on the track (%) — feeler's {inner}, the paper's right (assumed)",
-             PAPER_CONTOUR["right_on_track_percent"], 100 * res[f"{inner}_on_track"]],
-            [f"outer sensor on the track (%) — feeler's {outer}, the paper's left (assumed)",
-             PAPER_CONTOUR["left_on_track_percent"], 100 * res[f"{outer}_on_track"]],
+            *([label, PAPER_CONTOUR[key], 100 * res[f"{side}_on_track"]]
+              for label, side, key in sensor_rows(setup)),
             ["loops completed", PAPER_CONTOUR["loops"], res["loops"]],
             ["lost", "no", lost],
             ["exits (turns) per loop", "—", f"{res['exits_per_loop']:.1f}"],

@@ -45,10 +45,12 @@ from feeler.experiments.whisker_texture import (
 from feeler.reproduce.localization import add_localization_section, localization_records
 from feeler.reproduce.progress import Progress, no_progress
 from feeler.reproduce.report import Report
-from feeler.reproduce.shortfalls import (
-    add_shortfalls_section,
-    crunchbot2011_shortfalls,
-    localization_shortfalls,
+from feeler.reproduce.shortfalls import add_shortfalls_section
+from feeler.reproduce.targets_whisker import (
+    DISTANCE,
+    SWEEP,
+    crunchbot2011_targets,
+    localization_targets,
 )
 from feeler.synth.whisker import RATE_HZ
 
@@ -288,8 +290,8 @@ def run(
     }
     rep = _report(out, results, cfg)
     add_localization_section(rep, loc)
-    add_shortfalls_section(rep, crunchbot2011_shortfalls(results, PAPER)
-                           + localization_shortfalls(results["localization"]["table"]))
+    add_shortfalls_section(rep, crunchbot2011_targets(results, PAPER)
+                           + localization_targets(results["localization"]["table"]))
     rep.write(results)
     logger.info("crunchbot2011 report in %s (%.1f s)", out, results["seconds"])
     return results
@@ -319,7 +321,7 @@ def _report(out: Path, res: dict, cfg: Crunchbot2011Config) -> Report:
     )
     rep.figure("trace.png", "Deflection and classified texture of each floor whisker; shading: "
                "the true texture; dotted lines: tile borders.")
-    rep.heading("Contact distance (Fig. 5 and the standard errors)")
+    rep.heading(DISTANCE)
     d = res["distance"]
     rep.paragraph(
         f"{d['n_whiskers']} object whiskers (drawn with manufacturing variation). Training: 5 "
@@ -358,7 +360,7 @@ def _report(out: Path, res: dict, cfg: Crunchbot2011Config) -> Report:
                "(dashed), drawn over its training range only.")
     if res.get("distance_laws"):
         _cross_law_section(rep, res["distance_laws"])
-    rep.heading("Accuracy against window length")
+    rep.heading(SWEEP)
     lep = PAPER["lepora2010"]
     rep.paragraph(
         f"Split by run (70/30, {cfg.n_splits} repeats; baselines {cfg.baseline_splits}), "

@@ -41,7 +41,8 @@ from feeler.experiments.transition import TABLE2_METHODS, Table2Config, run_tabl
 from feeler.reproduce.contour import add_contour_section, run_contour_experiment
 from feeler.reproduce.progress import Progress, no_progress
 from feeler.reproduce.report import Report
-from feeler.reproduce.shortfalls import add_shortfalls_section, giguere2009_shortfalls
+from feeler.reproduce.shortfalls import add_shortfalls_section
+from feeler.reproduce.targets_rod import PCA, PER_CLASS, TABLE1, TABLE2, giguere2009_targets
 from feeler.signals import Dataset, load_dataset
 from feeler.synth import ROD_MODELS, synth_rod_dataset
 
@@ -330,7 +331,7 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         "on both sides — optimistic). *by run*: whole runs held out, class by class — what to "
         "expect on a new drive. Both are shown everywhere."
     )
-    rep.heading("Table I — success rate (%)")
+    rep.heading(TABLE1)
     rows = []
     for w_s in cfg.windows_s:
         key = f"{w_s:g}"
@@ -389,7 +390,7 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         f"`{cfg.beyond_features}`: the paper's eight plus band log-powers, quantiles, "
         "roughness and spectral shape per channel (see `feeler.features`)."
     )
-    rep.heading("Fig. 4 and 5 — confusion matrices")
+    rep.heading(PER_CLASS)
     first = res["table1"].get(f"{cfg.windows_s[0]:g}s/paper")
     if first is not None:
         rows = [
@@ -413,7 +414,7 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         "Confusion matrices in whole percent (rows: true surface; columns: prediction); every "
         "panel in the class order of the first, sorted by its success.",
     )
-    rep.heading("Fig. 6 — PCA")
+    rep.heading(PCA)
     rep.figure(
         "pca.png",
         "Training and testing classification rate against the number of "
@@ -466,7 +467,7 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
             "strengths."
         )
     if "table2" in res:
-        rep.heading("Table II — unsupervised learning, then detecting the transition")
+        rep.heading(TABLE2)
         rep.paragraph(
             "The robot drives straight at 0.15 m/s over two surfaces for the training time "
             "(crossing half-way), keeps 2 principal components of the paper-8 features, fits two "
@@ -501,7 +502,7 @@ def _report(out: Path, res: dict, cfg: Giguere2009Config) -> Report:
         )
     if "speed_sweep" in res:
         _speed_section(rep, res["speed_sweep"])
-    add_shortfalls_section(rep, giguere2009_shortfalls(res, PAPER))
+    add_shortfalls_section(rep, giguere2009_targets(res, PAPER, windows_s=tuple(cfg.windows_s)))
     rep.heading("Fig. 2 — signals")
     rep.figure("signals.png", "Rod-tip acceleration over several surfaces (0.5 s each).")
     rep.heading("Fig. 3 — phase randomisation")

@@ -26,6 +26,7 @@ from feeler.experiments.localization_scenarios import (
     likelihood_maps,
 )
 from feeler.reproduce.report import Report
+from feeler.reproduce.targets_whisker import LOCALIZATION
 from feeler.viz import save_figure
 from feeler.viz.localization import (
     DPI,
@@ -160,7 +161,7 @@ def add_localization_section(report: Report, records: Mapping[str, Any]) -> Repo
         report.figure("loc_boundary.png", "Along-track error of the belief (median, quartiles); "
                       "dotted: the floor whiskers cross the boundary.")
     if table:
-        report.heading("Filters × starts", 3)
+        report.heading(LOCALIZATION, 3)
         by = {(r.config.filter, r.config.start): r.numbers for r in table}
         starts = [s for s in STARTS if any(k[1] == s for k in by)]
         filters = [f for f in FILTER_ORDER if any(k[0] == f for k in by)]
