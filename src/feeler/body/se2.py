@@ -80,6 +80,18 @@ def _between(ax, ay, ath, bx, by, bth, c, s):
     return c * ex + s * ey, -s * ex + c * ey, bth - ath
 
 
+def _on_arrays(formula, a: np.ndarray, b: np.ndarray, wrap: bool) -> np.ndarray:
+    """``formula`` (:func:`_compose` or :func:`_between`) on arrays ``(..., 3)``, broadcast."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    x, y, th = formula(a[..., 0], a[..., 1], a[..., 2], b[..., 0], b[..., 1], b[..., 2],
+                       np.cos(a[..., 2]), np.sin(a[..., 2]))
+    out[..., 0], out[..., 1] = x, y
+    out[..., 2] = wrap_angle(th) if wrap else th
+    return out
+
+
 def compose(pose: np.ndarray, delta: np.ndarray, *, wrap: bool = True) -> np.ndarray:
     """The pose reached from ``pose`` by the increment ``delta`` (``pose ⊕ delta``).
 
@@ -96,14 +108,7 @@ def compose(pose: np.ndarray, delta: np.ndarray, *, wrap: bool = True) -> np.nda
     -------
     ndarray, shape (..., 3)
     """
-    p = np.asarray(pose, dtype=float)
-    d = np.asarray(delta, dtype=float)
-    out = np.empty(np.broadcast_shapes(p.shape, d.shape))
-    x, y, th = _compose(p[..., 0], p[..., 1], p[..., 2], d[..., 0], d[..., 1], d[..., 2],
-                        np.cos(p[..., 2]), np.sin(p[..., 2]))
-    out[..., 0], out[..., 1] = x, y
-    out[..., 2] = wrap_angle(th) if wrap else th
-    return out
+    return _on_arrays(_compose, pose, delta, wrap)
 
 
 def compose_motion(
@@ -132,14 +137,7 @@ def between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
     ``compose(a, between(a, b))`` equals ``b`` (heading wrapped). Shapes ``(..., 3)``.
     """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    dx, dy, dth = _between(a[..., 0], a[..., 1], a[..., 2], b[..., 0], b[..., 1], b[..., 2],
-                           np.cos(a[..., 2]), np.sin(a[..., 2]))
-    out[..., 0], out[..., 1] = dx, dy
-    out[..., 2] = wrap_angle(dth)
-    return out
+    return _on_arrays(_between, a, b, True)
 
 
 def between_motion(
