@@ -25,7 +25,9 @@ _DISTANCE_WHY = {
              "of a tapered whisker over 60 mm; the paper's whiskers and fit range differ from "
              "the synthetic ones"),
     "mechanics": ("fits the tapered-beam law the synthetic whiskers are made from, so what it "
-                  "misses is the synthetic noise; on a real whisker expect more"),
+                  "misses is the synthetic noise; the cross-law table tests it on the "
+                  "independent elastica law, but a real whisker's curvature, follicle and "
+                  "friction are in neither law: on a real whisker expect more"),
 }
 
 
