@@ -12,7 +12,10 @@ directory.
   ``--quick``;
 - :func:`utc_now` -- the report's ``date_utc`` stamp;
 - :func:`write_results` -- ``<stem>.md`` and ``<stem>.json`` in one directory.
-- :func:`publish` -- the end of every benchmark: stamp, render, print, write.
+- :func:`publish` -- the end of every benchmark: stamp, render, print, write, with the same
+  ``provenance`` block as the records of ``docs/results/`` (command, commit, code fingerprint
+  -- the script and this file included --, platform, CPU, wall time), so that
+  ``feeler results --benchmarks`` lists, checks and reruns them.
 """
 
 from __future__ import annotations
@@ -27,21 +30,19 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from feeler.experiments.record import cpu_model
+from feeler.reproduce import published
+
+__all__ = ["BOREALTC", "RESULTS_DIR", "command", "cpu_model", "load_average", "machine_info",
+           "machine_lines", "publish", "results_dir", "utc_now", "write_results"]
+
 logger = logging.getLogger("benchmarks")
 
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
 
-
-def cpu_model() -> str:
-    """The CPU's model name from ``/proc/cpuinfo``, else :func:`platform.processor`."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+#: The BorealTC folder the benchmarks read by default (``$FEELER_BOREALTC`` or
+#: ``../shared/data/borealtc``, relative to the checkout).
+BOREALTC = (Path(__file__).resolve().parents[1] / published.BOREALTC).resolve()
 
 
 def load_average() -> float | None:
@@ -174,15 +175,31 @@ def publish(
     load_start: float | None,
     t0: float,
     json_default: Callable[[object], object] | None = None,
+    script: str | os.PathLike | None = None,
 ) -> str:
-    """Stamp ``report`` with the load before the run and the wall time since ``t0``
-    (``time.perf_counter``), render it, print it and, when ``out`` is given, write it with
-    :func:`write_results`. Returns the markdown."""
-    from feeler.experiments.record import git_commit
+    """Stamp ``report`` with the load before the run, the wall time since ``t0``
+    (``time.perf_counter``) and its ``provenance``, render it, print it and, when ``out`` is
+    given, write it with :func:`write_results`. Returns the markdown.
+
+    The provenance's command is the report's ``command`` (or ``settings.command``), its seed
+    ``settings.seed`` when there is one; its code fingerprint covers the imported ``feeler``
+    modules, ``script`` (the benchmark, default the running ``__main__``) and this file. A
+    ``provenance`` the report has already (an experiment's) gives the seed and is replaced.
+    """
+    import __main__
+    from feeler.experiments.record import provenance
 
     report["machine"]["load_average_1min_start"] = load_start
-    report["machine"]["git_commit"] = git_commit()
-    report["settings"]["wall_time_s"] = round(time.perf_counter() - t0, 1)
+    wall = round(time.perf_counter() - t0, 1)
+    report["settings"]["wall_time_s"] = wall
+    script = script if script is not None else getattr(__main__, "__file__", None)
+    cmd = report.get("command") or report["settings"].get("command") or ""
+    seed = (report.get("provenance") or {}).get("seed", report["settings"].get("seed"))
+    prov = provenance(seed if isinstance(seed, int) else None, command=cmd,
+                      extra_code=tuple(p for p in (script, __file__) if p is not None)).to_dict()
+    prov["wall_time_s"] = wall
+    report["provenance"] = prov
+    report["machine"]["git_commit"] = prov["git_commit"]
     text = render(report)
     print(text)
     if out is not None:

@@ -23,8 +23,10 @@ def test_provenance_has_every_field_and_the_checkout_commit():
     p = provenance(7, command="feeler test")
     d = p.to_dict()
     assert set(d) == {
-        "command", "git_commit", "feeler_version", "created_utc", "seed", "python", "platform"
+        "command", "git_commit", "feeler_version", "created_utc", "seed", "python", "platform",
+        "cpu", "code", "wall_time_s",
     }
+    assert d["cpu"] and d["wall_time_s"] is None  # made outside a feeler command
     assert d["seed"] == 7 and d["command"] == "feeler test" and d["feeler_version"] == __version__
     head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True)
     if head.returncode == 0:
@@ -32,8 +34,22 @@ def test_provenance_has_every_field_and_the_checkout_commit():
     assert d["created_utc"].endswith("+00:00")
 
 
-def test_git_commit_outside_a_checkout_is_unknown(tmp_path):
-    assert git_commit(tmp_path) == "unknown"
+def test_git_commit_outside_a_checkout_is_none(tmp_path, monkeypatch):
+    assert git_commit(tmp_path) is None
+    monkeypatch.delenv("FEELER_ROOT", raising=False)
+    monkeypatch.chdir(tmp_path)
+    assert git_commit() is None  # found from the working directory: not a checkout
+
+
+def test_a_command_records_its_wall_time():
+    import time
+
+    from feeler.experiments import command_line
+
+    with command_line("feeler demo"):
+        time.sleep(0.15)
+        d = provenance(0).to_dict()
+    assert d["command"] == "feeler demo" and 0.1 <= d["wall_time_s"] < 5
 
 
 def test_git_commit_marks_a_dirty_tree(tmp_path):

@@ -2,8 +2,10 @@
 
 An experiment is a pure function of a frozen config dataclass. It returns an
 :class:`ExperimentRecord` — the config, the numbers, the data its figures are drawn from, and
-the :class:`Provenance` that says how to rebuild it (command, commit, version, seed, machine),
-the way asv stores a benchmark result with its commit and environment. Records never print,
+the :class:`Provenance` that says how to rebuild it (command, commit, code fingerprint, version,
+seed, machine, wall time), the way asv stores a benchmark result with its commit and
+environment; :mod:`feeler.experiments.checkout` says what the fingerprint holds and when a
+record is stale. Records never print,
 plot or write; :mod:`feeler.reproduce` and :mod:`feeler.cli` do that.
 """
 
@@ -17,8 +19,8 @@ import math
 import os
 import platform as _platform
 import shlex
-import subprocess
 import sys
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,11 +30,13 @@ from typing import Any
 import numpy as np
 
 from feeler import __version__
+from feeler.experiments.checkout import code_fingerprint, git_commit
 
 __all__ = [
     "ExperimentRecord",
     "Provenance",
     "command_line",
+    "cpu_model",
     "git_commit",
     "jsonable",
     "provenance",
@@ -42,42 +46,32 @@ __all__ = [
 #: The command line being run (set by ``feeler`` for every command it dispatches).
 _COMMAND: contextvars.ContextVar[str | None] = contextvars.ContextVar("command", default=None)
 
-_ROOT = Path(__file__).resolve().parents[3]
+#: When the running command started (``time.perf_counter``), for the records' wall time.
+_STARTED: contextvars.ContextVar[float | None] = contextvars.ContextVar("started", default=None)
 
 
-def git_commit(root: str | os.PathLike[str] | None = None) -> str:
-    """The commit of the checkout feeler runs from: ``<sha>``, ``<sha>-dirty`` or ``unknown``.
-
-    ``-dirty`` marks a work tree with uncommitted changes to tracked files other than the
-    records in ``docs/results/`` (which ``feeler results`` rewrites as it goes) and
-    ``benchmarks/results/`` (which the benchmarks rewrite); ``unknown``
-    is returned outside a git checkout (an installed wheel) or where git is missing.
-    """
-    where = Path(root) if root is not None else _ROOT
+def cpu_model() -> str:
+    """The CPU's model name from ``/proc/cpuinfo``, else :func:`platform.processor`."""
     try:
-        sha = subprocess.run(
-            ["git", "-C", str(where), "rev-parse", "HEAD"],
-            capture_output=True, text=True, timeout=10, check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(where), "status", "--porcelain", "--untracked-files=no", "--",
-             ".", ":(exclude)docs/results", ":(exclude)benchmarks/results"],
-            capture_output=True, text=True, timeout=10, check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    if not sha:
-        return "unknown"
-    return f"{sha}-dirty" if dirty else sha
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return _platform.processor() or "unknown"
 
 
 @contextlib.contextmanager
 def command_line(command: str):
-    """Within the block, records made without an explicit command name ``command``."""
+    """Within the block, records made without an explicit command name ``command``, and
+    their wall time counts from the block's start."""
     token = _COMMAND.set(command)
+    started = _STARTED.set(time.perf_counter())
     try:
         yield
     finally:
+        _STARTED.reset(started)
         _COMMAND.reset(token)
 
 
@@ -98,32 +92,49 @@ class Provenance:
     ----------
     command : str
         The command line that produced it (``feeler cluster --data … --json …``).
-    git_commit : str
-        Commit of the checkout (``-dirty`` with uncommitted changes; ``unknown`` outside git).
+    git_commit : str or None
+        Commit of the checkout found from the working directory (``-dirty`` with uncommitted
+        changes; ``None`` outside a git checkout).
     feeler_version, python, platform : str
     created_utc : str
         ISO 8601 time, UTC, seconds.
     seed : int or None
         The root seed of the experiment.
+    cpu : str
+        The CPU's model name.
+    code : mapping of str to str
+        SHA-256 of every imported ``feeler`` file, by path in the repository
+        (:func:`feeler.experiments.checkout.code_fingerprint`).
+    wall_time_s : float or None
+        Seconds from the start of the ``feeler`` command to the record (``None`` when made
+        outside a command).
     """
 
     command: str
-    git_commit: str
+    git_commit: str | None
     feeler_version: str
     created_utc: str
     seed: int | None
     python: str
     platform: str
+    cpu: str = ""
+    code: Mapping[str, str] = field(default_factory=dict)
+    wall_time_s: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(self)
+        out["code"] = dict(self.code)
+        return out
 
 
-def provenance(seed: int | None, *, command: str | None = None) -> Provenance:
+def provenance(seed: int | None, *, command: str | None = None,
+               extra_code: tuple[str | os.PathLike[str], ...] = ()) -> Provenance:
     """The provenance of a record made now from this checkout.
 
-    ``command`` defaults to the running process's command line.
+    ``command`` defaults to the running process's command line; ``extra_code`` are files
+    fingerprinted beside the imported ``feeler`` modules (a benchmark's script).
     """
+    started = _STARTED.get()
     return Provenance(
         command=_default_command() if command is None else command,
         git_commit=git_commit(),
@@ -132,6 +143,9 @@ def provenance(seed: int | None, *, command: str | None = None) -> Provenance:
         seed=None if seed is None else int(seed),
         python=_platform.python_version(),
         platform=_platform.platform(),
+        cpu=cpu_model(),
+        code=code_fingerprint(extra_code),
+        wall_time_s=None if started is None else round(time.perf_counter() - started, 1),
     )
 
 

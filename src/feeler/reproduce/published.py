@@ -1,23 +1,32 @@
 """Every number the README publishes, and the command that makes it.
 
 :data:`PUBLISHED` lists one entry per JSON record under ``docs/results/``: the ``feeler``
-command line that writes it (with its provenance) and the README block it feeds.
-``feeler results`` (``make results``) runs them and re-renders the README's blocks
-(:mod:`feeler.reproduce.readme`); a test re-renders the blocks from the committed records and
-fails when the README shows a number its record does not.
+command line that writes it (with its provenance) and the README block it feeds;
+:data:`BENCHMARKS` one per benchmark record under ``benchmarks/results/`` (a script of
+``benchmarks/``). ``feeler results`` (``make results``) runs them and re-renders the README's
+blocks (:mod:`feeler.reproduce.readme`); a test re-renders the blocks from the committed
+records and fails when the README shows a number its record does not.
 
-Paths are relative to the checkout; the real-data entries read BorealTC from
-``../shared/data/borealtc`` (CC0; LaRocque et al., IROS 2024) and are skipped when it is absent.
+Paths are relative to the root of the checkout (``feeler results --root``, ``$FEELER_ROOT``
+or found from the working directory: :func:`feeler.experiments.checkout.repository_root`).
+The real-data entries read BorealTC (CC0; LaRocque et al., IROS 2024) from
+``$FEELER_BOREALTC``, by default ``../shared/data/borealtc`` beside the checkout, and are
+skipped when it is absent. No experiment reads another's record: they may run in any order.
 """
 
 from __future__ import annotations
 
+import os
+import sys
 from dataclasses import dataclass
 
-__all__ = ["BOREALTC", "PUBLISHED", "Published", "select"]
+__all__ = ["BENCHMARKS", "BOREALTC", "BOREALTC_ENV", "PUBLISHED", "Published", "select"]
 
-#: Where the BorealTC recordings sit beside a checkout.
-BOREALTC = "../shared/data/borealtc"
+#: The environment variable naming the BorealTC folder (relative to the checkout's root).
+BOREALTC_ENV = "FEELER_BOREALTC"
+
+#: Where the BorealTC recordings are read from, relative to the checkout's root.
+BOREALTC = os.environ.get(BOREALTC_ENV) or "../shared/data/borealtc"
 
 _METHODS = ("windowless", "windowless-linear", "windowless-knn", "windowless-hmm", "gmm",
             "kmeans", "hmm", "window")
@@ -34,24 +43,42 @@ class Published:
     path : str
         The JSON it writes, relative to the checkout (``docs/results/...``).
     argv : tuple of str
-        The ``feeler`` arguments that write it (``--json path`` included).
-    block : str
-        The README block its numbers appear in.
+        The ``feeler`` arguments that write it (``--json path`` included), or for a
+        benchmark the script and its arguments (``benchmarks/runtime.py``).
+    block : str or None
+        The README block its numbers appear in (``None``: none).
     needs : str or None
         A data folder it reads (skipped when missing).
     minutes : float
         About how long it runs on two cores.
+    benchmark : bool
+        A script of ``benchmarks/`` run with Python, rather than a ``feeler`` command.
     """
 
     path: str
     argv: tuple[str, ...]
-    block: str
+    block: str | None
     needs: str | None = None
     minutes: float = 0.1
+    benchmark: bool = False
 
     @property
     def name(self) -> str:
+        """``clustering/synthetic-textured_gmm``; ``bench/runtime`` for a benchmark."""
+        if self.benchmark:
+            return "bench/" + self.path.removeprefix("benchmarks/results/").removesuffix(".json")
         return self.path.removeprefix("docs/results/").removesuffix(".json")
+
+    @property
+    def shown(self) -> str:
+        """The command as a user types it (``feeler …`` or ``python benchmarks/….py …``)."""
+        import shlex
+
+        return ("python " if self.benchmark else "feeler ") + shlex.join(self.argv)
+
+    def command(self, python: str = sys.executable) -> list[str]:
+        """The process to run, from the checkout's root."""
+        return [python, *self.argv] if self.benchmark else [python, "-m", "feeler", *self.argv]
 
 
 def _clustering() -> list[Published]:
@@ -163,8 +190,32 @@ PUBLISHED: tuple[Published, ...] = (
 )
 
 
-def select(patterns: list[str] | None = None) -> list[Published]:
-    """The entries whose name or block contains one of ``patterns`` (all when None)."""
+def _bench(stem: str, minutes: float, block: str | None = None, *args: str,
+           needs: str | None = None) -> Published:
+    return Published(f"benchmarks/results/{stem}.json", (f"benchmarks/{stem}.py", *args), block,
+                     needs=needs, minutes=minutes, benchmark=True)
+
+
+#: Every benchmark record (``benchmarks/results/``), slowest last; ``minutes`` is the wall time
+#: of the committed run on two cores. ``features`` needs ``pip install -e '.[bench]'``.
+BENCHMARKS: tuple[Published, ...] = (
+    _bench("synth", 0.1),
+    _bench("localization", 0.2, "localization_speed"),
+    _bench("naive_bayes", 0.2),
+    _bench("features", 0.3),
+    _bench("contour", 1.8),
+    _bench("runtime", 2.0, "runtime_speed"),
+    _bench("live_safety", 3.2),
+    _bench("mcap_fuzz", 5.0),
+    _bench("family_candidates", 15.3, needs=BOREALTC),
+    _bench("accuracy", 44.0, "accuracy", "--splits", "25", needs=BOREALTC),
+)
+
+
+def select(patterns: list[str] | None = None, *, benchmarks: bool = False) -> list[Published]:
+    """The entries whose name or block contains one of ``patterns`` (every experiment when
+    None), from :data:`PUBLISHED` and, with ``benchmarks``, :data:`BENCHMARKS` too."""
+    pool = [*PUBLISHED, *BENCHMARKS] if benchmarks else list(PUBLISHED)
     if not patterns:
-        return list(PUBLISHED)
-    return [p for p in PUBLISHED if any(q in p.name or q == p.block for q in patterns)]
+        return pool
+    return [p for p in pool if any(q in p.name or q == p.block for q in patterns)]
