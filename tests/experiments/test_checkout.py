@@ -44,7 +44,7 @@ def test_the_root_can_be_configured(tmp_path, monkeypatch):
     monkeypatch.setenv("FEELER_ROOT", str(root))
     assert repository_root(tmp_path) == root.resolve()  # the variable wins over the directory
     monkeypatch.setenv("FEELER_ROOT", str(tmp_path / "nowhere"))
-    with pytest.raises(ParameterError, match="FEELER_ROOT=.*nowhere.*src/feeler"):
+    with pytest.raises(ParameterError, match=r"FEELER_ROOT=.*nowhere.*src/feeler"):
         repository_root()
 
 
