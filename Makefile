@@ -30,7 +30,9 @@ lint: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks
 
 ## make results: rerun every experiment behind a README number (records in docs/results/,
-## about an hour on two cores), then render the README's result blocks from them.
+## each in its own process, as many at a time as there are cores: about an hour of commands
+## on two cores), then render the README's result blocks from them. Only what is stale:
+## `feeler results --rerun-stale`; the benchmarks too: `feeler results --benchmarks`.
 results: $(VENV)/.installed
 	$(BIN)/feeler results
 
