@@ -5,15 +5,16 @@ corrupted at a given rate (each faulty frame garbled, truncated or partly duplic
 simulated Create 2 does) and parsed whole, with and without confirmation (the next frame's
 header must follow). Reported per mode: frames emitted, rogue frames (values no frame sent
 had), intact frames lost, and the parser's counters; then the parser's cost per frame on a
-clean stream, best of ``--repeats``.
+clean stream, best of ``--repeats``. Written to ``benchmarks/results/create2_stream.{md,json}``
+(unless ``--quick``) with its provenance.
 
     .venv/bin/python benchmarks/create2_stream.py [--frames N] [--seed S] [--repeats R]
+                                                  [--quick] [--out DIR]
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
@@ -21,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import cpu_model, load_average
+import _common
 from feeler.robots import create2 as oi
 from feeler.robots.create2_sim import FAULT_KINDS, corrupt
 from feeler.robots.serial_driver import DEFAULT_PACKETS
@@ -46,32 +47,62 @@ def _stream(ids, n, rate, rng):
     return bytes(wire), sent, intact
 
 
+def render(report: dict) -> str:
+    """The markdown of a report."""
+    st = report["settings"]
+    lines = [f"# Create 2 stream parser, packets {st['packets']}, {st['frames']} frames per run",
+             "", f"Command: `{report['command']}`", "",
+             "| fault rate | confirm | emitted | rogue | intact lost | bad checksums | resyncs "
+             "| unconfirmed |", "|---|---|---|---|---|---|---|---|"]
+    for r in report["faults"]:
+        lines.append(f"| {r['fault_rate']:g} | {r['confirm']} | {r['emitted']} | {r['rogue']} "
+                     f"| {r['intact_lost']} | {r['bad_checksums']} | {r['resyncs']} "
+                     f"| {r['unconfirmed']} |")
+    lines += ["", "| parser, clean stream in 64-byte chunks | µs per frame (best) |",
+              "|---|---|"]
+    lines += [f"| confirm={r['confirm']} | {r['us_per_frame']:.2f} |" for r in report["cost"]]
+    lines += ["", "## Machine", "", *_common.machine_lines(report["machine"]), ""]
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--frames", type=int, default=200_000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--quick", action="store_true", help="20 000 frames, 2 repeats, no files")
+    ap.add_argument("--out", type=Path, default=None, help="results folder")
     args = ap.parse_args(argv)
+    t0, load_start = time.perf_counter(), _common.load_average()
+    frames, repeats = (20_000, 2) if args.quick else (args.frames, args.repeats)
     ids = DEFAULT_PACKETS
-    print(f"# Create 2 stream parser, packets {list(ids)}, {args.frames} frames per run\n")
-    print("| fault rate | confirm | emitted | rogue | intact lost | bad checksums | resyncs "
-          "| unconfirmed |")
-    print("|---|---|---|---|---|---|---|---|")
+    faults = []
     for rate in (0.05, 0.3):
-        wire, sent, intact = _stream(ids, args.frames, rate, np.random.default_rng(args.seed))
+        wire, sent, intact = _stream(ids, frames, rate, np.random.default_rng(args.seed))
         for confirm in (False, True):
             p = oi.StreamParser(ids, confirm=confirm)
             out = p.feed(wire)
             rogue = sum(tuple(f.values()) not in sent for f in out)
-            print(f"| {rate:g} | {confirm} | {len(out)} | {rogue} | {intact - (len(out) - rogue)} "
-                  f"| {p.bad_checksums} | {p.resyncs} | {p.unconfirmed} |")
+            faults.append({"fault_rate": rate, "confirm": confirm, "emitted": len(out),
+                           "rogue": rogue, "intact_lost": intact - (len(out) - rogue),
+                           "bad_checksums": p.bad_checksums, "resyncs": p.resyncs,
+                           "unconfirmed": p.unconfirmed})
     clean, _, _ = _stream(ids, 20_000, 0.0, np.random.default_rng(args.seed))
     chunks = [clean[i:i + 64] for i in range(0, len(clean), 64)]  # 64-byte reads
-    print("\n| parser, clean stream in 64-byte chunks | µs per frame (best) |\n|---|---|")
-    for confirm in (False, True):
-        best = min(_time(ids, chunks, confirm) for _ in range(args.repeats))
-        print(f"| confirm={confirm} | {1e6 * best / 20_000:.2f} |")
-    print(f"\nMachine: {cpu_model()}, {os.cpu_count()} cores, load average {load_average()}")
+    cost = [{"confirm": confirm,
+             "us_per_frame": 1e6 * min(_time(ids, chunks, confirm) for _ in range(repeats))
+             / 20_000} for confirm in (False, True)]
+    report = {
+        "command": _common.command(__file__, sys.argv[1:] if argv is None else argv),
+        "date_utc": _common.utc_now(),
+        "settings": {"packets": list(ids), "frames": frames, "repeats": repeats,
+                     "seed": args.seed, "quick": args.quick},
+        "machine": _common.machine_info(),
+        "faults": faults,
+        "cost": cost,
+    }
+    _common.publish(report, render, stem="create2_stream",
+                    out=_common.results_dir(args.out, args.quick), load_start=load_start, t0=t0)
     return 0
 
 

@@ -202,6 +202,7 @@ BENCHMARKS: tuple[Published, ...] = (
     _bench("synth", 0.1),
     _bench("localization", 0.2, "localization_speed"),
     _bench("naive_bayes", 0.2),
+    _bench("create2_stream", 0.5),
     _bench("features", 0.3),
     _bench("contour", 1.8),
     _bench("runtime", 2.0, "runtime_speed"),
