@@ -208,6 +208,7 @@ BENCHMARKS: tuple[Published, ...] = (
     _bench("runtime", 2.0, "runtime_speed"),
     _bench("live_safety", 3.2),
     _bench("mcap_fuzz", 5.0),
+    _bench("cell_spread", 12.0, needs=BOREALTC),
     _bench("family_candidates", 15.3, needs=BOREALTC),
     _bench("accuracy", 44.0, "accuracy", "--splits", "25", needs=BOREALTC),
 )
