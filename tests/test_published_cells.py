@@ -1,9 +1,15 @@
 """One small cell of each published experiment, rerun and held to its committed record.
 
-The records in ``docs/results/`` come from long runs (``make results``); here the first seed,
-trial or split of each is rerun and must give the record's number (tolerances stated per
-test: exact where the computation is deterministic on one machine, a small margin where BLAS
-threading may change the last digits).
+The records in ``docs/results/`` come from long runs (``make results``); here a seed, trial,
+split or mean of each is rerun and must give the record's number. Each check says what it
+guards and why its tolerance is what it is. Deterministic parts (windows, splits, seeded
+data, trial outcomes) are held exactly. Where a cell trains scikit-learn's MLP, its number
+follows the rounding of the BLAS kernels (the CPU's instruction set, the thread count); the
+tolerance is then a few times the spread measured by ``python benchmarks/cell_spread.py``
+(recorded in ``benchmarks/results/cell_spread.{md,json}``: each cell rerun in fresh
+processes under 1 and 2 OpenBLAS threads and under older CPUs' kernels), and smaller than the
+effect the check guards. A single split of the MLP moves by up to 4.5 points with the
+kernels, as much as the effects it would guard, so no check holds one split of an MLP.
 """
 
 from __future__ import annotations
@@ -53,25 +59,57 @@ def test_distance_matches_its_record():
         assert got.numbers["combined"] == pytest.approx(rec["combined"], abs=1e-6)
 
 
-@pytest.mark.slow
-def test_borealtc_first_split_matches_its_record():
-    from feeler.evaluation import evaluate
-    from feeler.models import make_model
+def _borealtc_windows(rec: dict):
     from feeler.signals import load_dataset, make_windows
 
     data = ROOT / ".." / "shared" / "data" / "borealtc"
     if not data.is_dir():
         pytest.skip("BorealTC is not beside this checkout")
+    return make_windows(load_dataset(data, channels=rec["channels"]), window_s=rec["window_s"])
+
+
+@pytest.mark.slow
+def test_borealtc_windows_and_splits_match_their_record():
+    """Guards the deterministic half of the BorealTC table: reading the recordings, cutting
+    the 1.7 s windows and the by-run protocol's 25 splits. Exact: nothing here rounds."""
+    import numpy as np
+
+    from feeler.evaluation import make_splitter
+
     rec = _record("borealtc/imu_paper8_runs.json")
-    ds = load_dataset(data, channels=rec["channels"])
-    w = make_windows(ds, window_s=rec["window_s"])
-    res = evaluate(w, make_model("mlp", channels=w.channels), protocol="runs", n_splits=1,
-                   seed=rec["seed"])
-    # The MLP's training follows floating-point rounding (the CPU's BLAS kernels, its threads):
-    # this split has given 60.7 % (the record, an Intel Xeon), 62.7 % and 65.1 % (an AMD EPYC,
-    # alone and within the whole suite). The check is that the recorded protocol reproduces
-    # within the spread between splits (std 5 points); the paper's protocol gives 82 to 84 %.
-    assert res.accuracies[0] == pytest.approx(rec["accuracies"][0], abs=0.06)
+    w = _borealtc_windows(rec)
+    assert (len(w), w.n_runs, list(w.classes)) == (rec["n_windows"], rec["n_runs"],
+                                                   rec["classes"])
+    splitter = make_splitter("runs", n_splits=rec["n_splits"], random_state=rec["seed"])
+    held_out = sum(np.bincount(w.y[test], minlength=len(w.classes))
+                   for _, test in splitter.split(w.X, w.y, w.groups))
+    # the record's confusion counts sum, per true class, the windows held out over the splits
+    assert held_out.tolist() == [sum(row) for row in rec["confusion_counts"]]
+
+
+@pytest.mark.slow
+def test_borealtc_mean_of_25_splits_matches_its_record():
+    """Guards the README's BorealTC accuracy (IMU, paper-8 features, by run): the MLP's mean
+    over the 25 splits.
+
+    Tolerance 1 point: across the kernels the mean moved by at most 0.35 points from the
+    record (64.33 %: 64.68 % with AVX2 kernels, 64.57 % with AVX ones;
+    ``benchmarks/results/cell_spread.md``) while one split moved by 4.5; the smallest effect
+    the README's BorealTC table shows is 6.1 points (IMU against IMU + wheel service with
+    these features), the others 14 (paper-8 against rich features) and 19 (by run against
+    the paper's random split).
+    """
+    import joblib
+
+    from feeler.evaluation import evaluate
+    from feeler.models import make_model
+
+    rec = _record("borealtc/imu_paper8_runs.json")
+    w = _borealtc_windows(rec)
+    with joblib.parallel_config(n_jobs=2):
+        res = evaluate(w, make_model("mlp", channels=w.channels), protocol="runs",
+                       n_splits=rec["n_splits"], seed=rec["seed"])
+    assert res.accuracies.mean() == pytest.approx(rec["accuracy_mean"], abs=0.01)
 
 
 @pytest.mark.slow

@@ -73,6 +73,8 @@ def test_stale_records_are_named_and_only_they_are_rerun(checkout, capsys):
     assert _results(checkout, "--check") == 0 and capsys.readouterr().err == ""
     first_a = json.loads((checkout / "out" / "a.json").read_text())
     assert first_a["value"] == 1 and first_a["provenance"]["wall_time_s"] >= 0.2
+    assert _results(checkout, "--list") == 0
+    assert "out/a.json  [no README block, ~0.01 min; last run 0 s]" in capsys.readouterr().out
 
     (checkout / "b.py").write_text((checkout / "b.py").read_text().replace(
         '"value": 2', '"value": 20'))

@@ -73,6 +73,17 @@ def _root(arg: str | None) -> Path:
     return root
 
 
+def _wall_time(path: Path) -> float | None:
+    """The ``wall_time_s`` a record's provenance holds, if any."""
+    import json
+
+    try:
+        wall = json.loads(path.read_text(encoding="utf-8"))["provenance"]["wall_time_s"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return float(wall) if isinstance(wall, int | float) else None
+
+
 def _say(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
@@ -92,8 +103,9 @@ def cmd_results(args: argparse.Namespace) -> int:
     readme = Path(args.readme) if args.readme is not None else root / "README.md"
     if args.list:
         for e in entries:
-            print(f"{e.path}  [{e.block or 'no README block'}, ~{e.minutes:g} min]\n"
-                  f"    {e.shown}")
+            last = _wall_time(root / e.path)
+            print(f"{e.path}  [{e.block or 'no README block'}, ~{e.minutes:g} min"
+                  f"{'' if last is None else f'; last run {last:.0f} s'}]\n    {e.shown}")
         return 0
     if args.check or args.stale or args.rerun_stale:
         stale = stale_entries(entries, root)
