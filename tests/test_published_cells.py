@@ -113,6 +113,35 @@ def test_borealtc_mean_of_25_splits_matches_its_record():
 
 
 @pytest.mark.slow
+def test_table1_first_seed_matches_its_record():
+    """Guards Table I (synthetic rod, paper protocol, the paper's MLP on paper-8 features):
+    seed 0's data exactly (windows and runs per window length), and its mean accuracy over
+    the 5 splits at 1 s and at 4 s.
+
+    Tolerance 1 point: across the kernels these means moved by at most 0.25 (1 s) and 0.17
+    points (4 s) between settings and by 0.46 and 0.67 points from the record
+    (``benchmarks/results/cell_spread.md``); the effect Table I shows is the gain of the 4 s
+    window over the 1 s one: 5.1 points for this seed, 3.6 on average over the five seeds
+    (the paper: 4.6). That gain must hold as well.
+    """
+    from feeler.experiments.table1 import Table1SeedsConfig, run_table1_seeds
+
+    rec = _record("table1/table1.json")
+    cfg = rec["config"]
+    got = run_table1_seeds(Table1SeedsConfig(
+        seeds=(0,), seconds_per_class=cfg["seconds_per_class"],
+        runs_per_class=cfg["runs_per_class"], n_splits=cfg["n_splits"], protocols=("paper",)))
+    cells = got.numbers["per_seed"][0]["cells"]
+    want = rec["per_seed"][0]["cells"]
+    for key in ("1s/paper", "4s/paper"):
+        assert (cells[key]["n_windows"], cells[key]["n_runs"]) == (
+            want[key]["n_windows"], want[key]["n_runs"]), key
+        assert cells[key]["accuracy_mean"] == pytest.approx(want[key]["accuracy_mean"],
+                                                            abs=0.01), key
+    assert cells["4s/paper"]["accuracy_mean"] > cells["1s/paper"]["accuracy_mean"]
+
+
+@pytest.mark.slow
 def test_contour_classifier_matches_its_record():
     from feeler.experiments.contour import ContourExperimentConfig, build_setup
 
