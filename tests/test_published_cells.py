@@ -81,7 +81,8 @@ def test_borealtc_windows_and_splits_match_their_record():
     assert (len(w), w.n_runs, list(w.classes)) == (rec["n_windows"], rec["n_runs"],
                                                    rec["classes"])
     splitter = make_splitter("runs", n_splits=rec["n_splits"], random_state=rec["seed"])
-    held_out = sum(np.bincount(w.y[test], minlength=len(w.classes))
+    classes = np.asarray(w.classes)
+    held_out = sum((w.y[test][:, None] == classes[None, :]).sum(axis=0)
                    for _, test in splitter.split(w.X, w.y, w.groups))
     # the record's confusion counts sum, per true class, the windows held out over the splits
     assert held_out.tolist() == [sum(row) for row in rec["confusion_counts"]]
@@ -124,13 +125,17 @@ def test_table1_first_seed_matches_its_record():
     window over the 1 s one: 5.1 points for this seed, 3.6 on average over the five seeds
     (the paper: 4.6). That gain must hold as well.
     """
+    import joblib
+
     from feeler.experiments.table1 import Table1SeedsConfig, run_table1_seeds
 
     rec = _record("table1/table1.json")
     cfg = rec["config"]
-    got = run_table1_seeds(Table1SeedsConfig(
-        seeds=(0,), seconds_per_class=cfg["seconds_per_class"],
-        runs_per_class=cfg["runs_per_class"], n_splits=cfg["n_splits"], protocols=("paper",)))
+    with joblib.parallel_config(n_jobs=2):
+        got = run_table1_seeds(Table1SeedsConfig(
+            seeds=(0,), seconds_per_class=cfg["seconds_per_class"],
+            runs_per_class=cfg["runs_per_class"], n_splits=cfg["n_splits"],
+            protocols=("paper",)))
     cells = got.numbers["per_seed"][0]["cells"]
     want = rec["per_seed"][0]["cells"]
     for key in ("1s/paper", "4s/paper"):
