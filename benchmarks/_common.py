@@ -31,18 +31,34 @@ from collections.abc import Callable
 from pathlib import Path
 
 from feeler.experiments.record import cpu_model
-from feeler.reproduce import published
 
-__all__ = ["BOREALTC", "RESULTS_DIR", "command", "cpu_model", "load_average", "machine_info",
-           "machine_lines", "publish", "results_dir", "utc_now", "write_results"]
+__all__ = [
+    "RESULTS_DIR",
+    "borealtc",
+    "command",
+    "cpu_model",
+    "load_average",
+    "machine_info",
+    "machine_lines",
+    "publish",
+    "results_dir",
+    "utc_now",
+    "write_results",
+]
 
 logger = logging.getLogger("benchmarks")
 
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
 
-#: The BorealTC folder the benchmarks read by default (``$FEELER_BOREALTC`` or
-#: ``../shared/data/borealtc``, relative to the checkout).
-BOREALTC = (Path(__file__).resolve().parents[1] / published.BOREALTC).resolve()
+
+
+def borealtc() -> Path:
+    """The BorealTC folder the benchmarks read by default: ``$FEELER_BOREALTC`` or
+    ``../shared/data/borealtc``, relative to the checkout
+    (:data:`feeler.reproduce.published.BOREALTC`)."""
+    from feeler.reproduce import published
+
+    return (Path(__file__).resolve().parents[1] / published.BOREALTC).resolve()
 
 
 def load_average() -> float | None:

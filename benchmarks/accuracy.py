@@ -41,7 +41,7 @@ from feeler.experiments.realdata import DataSpec, RealDataConfig, run
 from feeler.models import make_model, peer_available
 from feeler.signals import BOREALTC_IMU_CHANNELS, BOREALTC_PRO_CHANNELS, load_dataset, make_windows
 
-BOREALTC = _common.BOREALTC
+BOREALTC = _common.borealtc()
 MINI = Path(__file__).resolve().parents[1] / "tests" / "data" / "borealtc-mini"
 MODELS = (("feeler", "multiband"), ("minirocket", "-"), ("mlp", "rich"), ("forest", "multiband"))
 

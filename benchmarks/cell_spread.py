@@ -61,7 +61,7 @@ def borealtc_mean() -> dict:
     from feeler.signals import load_dataset, make_windows
 
     rec = _record("borealtc/imu_paper8_runs.json")
-    ds = load_dataset(_common.BOREALTC, channels=rec["channels"])
+    ds = load_dataset(_common.borealtc(), channels=rec["channels"])
     w = make_windows(ds, window_s=rec["window_s"])
     res = evaluate(w, make_model("mlp", channels=w.channels), protocol="runs",
                    n_splits=rec["n_splits"], seed=rec["seed"])

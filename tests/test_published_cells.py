@@ -8,8 +8,8 @@ follows the rounding of the BLAS kernels (the CPU's instruction set, the thread 
 tolerance is then a few times the spread measured by ``python benchmarks/cell_spread.py``
 (recorded in ``benchmarks/results/cell_spread.{md,json}``: each cell rerun in fresh
 processes under 1 and 2 OpenBLAS threads and under older CPUs' kernels), and smaller than the
-effect the check guards. A single split of the MLP moves by up to 4.5 points with the
-kernels, as much as the effects it would guard, so no check holds one split of an MLP.
+effect the check guards. A single split of BorealTC's MLP moved by 4.6 points from its
+record, as much as the effects it would guard, so no check holds one split of an MLP.
 """
 
 from __future__ import annotations
@@ -31,6 +31,13 @@ def _record(rel: str) -> dict:
 
 @pytest.mark.slow
 def test_clustering_first_seed_matches_its_record():
+    """Guards the windowless clustering on synthetic-textured data, seed 0 (88.45 %).
+
+    No MLP: a seeded float64 EM whose only freedom is rounding in sums; tolerance 0.2 points
+    (not a measured spread — cell_spread has no clustering cell), below the smallest gap the
+    clustering table shows in this column between windowless and a neighbour (0.1 to
+    windowless-knn is finer; the gap it guards is the 13 points to EM-GMM).
+    """
     from feeler.experiments.clustering import ClusterConfig, run_cell
 
     rec = _record("clustering/synthetic-textured_windowless.json")
@@ -40,6 +47,8 @@ def test_clustering_first_seed_matches_its_record():
 
 @pytest.mark.slow
 def test_table2_first_trials_match_their_record():
+    """Guards Table II's first two trials of windowless, computer room / carpet: their
+    outcomes (detected, early false, missed) exactly."""
     from feeler.experiments.transition import TransitionConfig, run_transition
 
     rec = _record("table2/table2.json")
@@ -51,6 +60,8 @@ def test_table2_first_trials_match_their_record():
 
 
 def test_distance_matches_its_record():
+    """Guards the whisker distance errors (6.77 and 5.05 mm): least squares on seeded data,
+    held to 1e-6 mm, rounding only."""
     from feeler.experiments.distance import DistanceConfig, run
 
     for model in ("line", "mechanics"):
@@ -93,9 +104,10 @@ def test_borealtc_mean_of_25_splits_matches_its_record():
     """Guards the README's BorealTC accuracy (IMU, paper-8 features, by run): the MLP's mean
     over the 25 splits.
 
-    Tolerance 1 point: across the kernels the mean moved by at most 0.35 points from the
-    record (64.33 %: 64.68 % with AVX2 kernels, 64.57 % with AVX ones;
-    ``benchmarks/results/cell_spread.md``) while one split moved by 4.5; the smallest effect
+    Tolerance 1 point: across the kernels the mean moved by 0.17 points between settings and
+    by at most 0.35 from the record (64.33 %: 64.68 % with AVX2 kernels, 64.57 % with AVX,
+    64.50 % with SSE4.2 ones; ``benchmarks/results/cell_spread.md``) while the first split
+    moved by 1.3 between settings and 4.6 from the record; the smallest effect
     the README's BorealTC table shows is 6.1 points (IMU against IMU + wheel service with
     these features), the others 14 (paper-8 against rich features) and 19 (by run against
     the paper's random split).
@@ -120,7 +132,8 @@ def test_table1_first_seed_matches_its_record():
     the 5 splits at 1 s and at 4 s.
 
     Tolerance 1 point: across the kernels these means moved by at most 0.25 (1 s) and 0.17
-    points (4 s) between settings and by 0.46 and 0.67 points from the record
+    points (4 s) between settings and by 0.46 and 0.67 points from the record (the gain by
+    0.42 and 1.1)
     (``benchmarks/results/cell_spread.md``); the effect Table I shows is the gain of the 4 s
     window over the 1 s one: 5.1 points for this seed, 3.6 on average over the five seeds
     (the paper: 4.6). That gain must hold as well.
@@ -148,18 +161,31 @@ def test_table1_first_seed_matches_its_record():
 
 @pytest.mark.slow
 def test_contour_classifier_matches_its_record():
+    """Guards the contour experiment's classifier: its split of the seeded runs exactly, and
+    its accuracy on the held-out runs of the track's two terrains (grass and paving, 100
+    one-second windows; 99 % in the record) — what the follower steers by.
+
+    Tolerance 2 points, two windows in a hundred: across the kernels it gave 98 % or 99 %,
+    one window apart (``benchmarks/results/cell_spread.md``); a classifier that failed on the
+    track's terrains would lose tens of points (ten classes: chance is 10 %).
+    """
     from feeler.experiments.contour import ContourExperimentConfig, build_setup
 
     rec = _record("contour/contour1000.json")
     setup = build_setup(ContourExperimentConfig(seed=rec["seed"]))
     assert setup.info["train_runs"] == rec["setup"]["train_runs"]
-    # an MLP as well: 0.99 in the record, 0.98 within the whole suite on another CPU
+    assert setup.info["test_runs"] == rec["setup"]["test_runs"]
+    assert setup.info["train_windows"] == rec["setup"]["train_windows"]
     assert setup.info["held_out_accuracy_track_terrains"] == pytest.approx(
-        rec["setup"]["held_out_accuracy_track_terrains"], abs=0.025)
+        rec["setup"]["held_out_accuracy_track_terrains"], abs=0.02)
 
 
 @pytest.mark.slow
 def test_localization_first_run_matches_its_record():
+    """Guards the tracked particle filter's first run: dead reckoning exactly (1e-6 m) and
+    the filter's final error within 1 cm (not a measured spread: a seeded filter whose
+    resampling could flip on rounding), against 4.4 cm in the record and 16.6 cm for dead
+    reckoning on the same run."""
     from feeler.experiments.localization import LocalizationConfig, run
 
     rec = _record("localization/fast_tracked_particle.json")
