@@ -34,9 +34,8 @@ def test_clustering_first_seed_matches_its_record():
     """Guards the windowless clustering on synthetic-textured data, seed 0 (88.45 %).
 
     No MLP: a seeded float64 EM whose only freedom is rounding in sums; tolerance 0.2 points
-    (not a measured spread — cell_spread has no clustering cell), below the smallest gap the
-    clustering table shows in this column between windowless and a neighbour (0.1 to
-    windowless-knn is finer; the gap it guards is the 13 points to EM-GMM).
+    (not a measured spread — cell_spread has no clustering cell), four of its 2000 samples;
+    the gaps it guards are 13 points to EM-GMM and 7 to windowless-hmm in this column.
     """
     from feeler.experiments.clustering import ClusterConfig, run_cell
 
