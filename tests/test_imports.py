@@ -40,6 +40,7 @@ ALLOWED: dict[str, set[str] | str] = {
     "viz": ANY,
     "foxglove": ANY,  # an output stage like viz: only cli imports it
     "cli": ANY,
+    "__main__": {"cli"},  # python -m feeler
 }
 
 
