@@ -12,7 +12,8 @@ Build the likelihood tables once per arena, then drive any filter from :data:`FI
 Modules: :mod:`.motion` (SE(2) odometry and its noise), :mod:`.likelihood` (the observation
 model), :mod:`.tables` (dense expected-observation tables), :mod:`.base` (the interface and the
 registry), and one module per filter — :mod:`.foveal` (the paper's), :mod:`.grid`,
-:mod:`.particle`, :mod:`.multi`, :mod:`.ekf`, :mod:`.odometry`.
+:mod:`.particle`, :mod:`.multi`, :mod:`.ekf`, :mod:`.odometry`; :mod:`.slam` learns the
+texture map while it localises (:class:`SlamFilter`, outside :data:`FILTERS`: it needs no map).
 """
 
 from feeler.localization.base import DEFAULT_START_COV, FILTERS, LocalizationFilter, make_filter
@@ -36,6 +37,7 @@ from feeler.localization.motion import (
 from feeler.localization.multi import MultiFovealFilter
 from feeler.localization.odometry import OdometryFilter
 from feeler.localization.particle import ParticleFilter, effective_sample_size, systematic_resample
+from feeler.localization.slam import SlamFilter, contact_world
 from feeler.localization.tables import EncodedObservation, LikelihoodTables
 
 __all__ = [
@@ -53,9 +55,11 @@ __all__ = [
     "ObservationModel",
     "OdometryFilter",
     "ParticleFilter",
+    "SlamFilter",
     "between",
     "compose",
     "compose_jacobians",
+    "contact_world",
     "distance_log_terms",
     "effective_sample_size",
     "expected_distances",
