@@ -15,6 +15,7 @@ from feeler._files import check_output_file
 from feeler.cli.common import add_command, dump_json, progress
 from feeler.cli.localize import register_localize
 from feeler.cli.rod_tables import register_rod_tables
+from feeler.cli.slam import register_slam
 from feeler.cli.switching import register_switching
 from feeler.cli.transition import register_table2, register_transition
 from feeler.control import FollowerConfig, run_contour
@@ -97,6 +98,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     register_rod_tables(sims)
     register_switching(sims)
     register_localize(sims)
+    register_slam(sims)
 
 
 def _track(args: argparse.Namespace, track_terrain: str):

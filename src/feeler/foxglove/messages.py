@@ -263,6 +263,25 @@ def belief_grid(t_ns: int, probability: np.ndarray, cell_m: float, origin_xy: Se
                   data=g.tobytes())
 
 
+def texture_map_grid(t_ns: int, probability: np.ndarray, tile_m: float, textures: Sequence[str],
+                     origin_xy: Sequence[float] = (0.0, 0.0)):
+    """A texture map ``(n_rows, n_cols, n_textures)`` (row 0 at the *bottom*) as a
+    ``foxglove.Grid`` in ``world``: float32 fields ``best`` (index of the most probable
+    texture) and one per texture (its probability), cell side ``tile_m``."""
+    m = _m()
+    p = np.asarray(probability, dtype=float)
+    data = np.concatenate([p.argmax(axis=2)[..., None], p], axis=2).astype("<f4")
+    f32 = m.PackedElementFieldNumericType.Float32
+    names = ("best", *textures)
+    fields = [m.PackedElementField(name=n, offset=4 * i, type=f32) for i, n in enumerate(names)]
+    return m.Grid(timestamp=timestamp(t_ns), frame_id=WORLD,
+                  pose=_pose(float(origin_xy[0]), float(origin_xy[1]), 0.0, 0.005),
+                  column_count=int(p.shape[1]), cell_size=m.Vector2(x=float(tile_m),
+                                                                     y=float(tile_m)),
+                  row_stride=4 * len(names) * int(p.shape[1]), cell_stride=4 * len(names),
+                  fields=fields, data=np.ascontiguousarray(data).tobytes())
+
+
 _LEVELS = {"debug": "Debug", "info": "Info", "warning": "Warning", "error": "Error"}
 
 

@@ -20,7 +20,7 @@ from feeler.foxglove import messages as fm
 from feeler.foxglove import publish as pub
 from feeler.foxglove.sink import FoxgloveSink, RecorderSink
 
-__all__ = ["BELIEF_EVERY", "ContourShow", "LocalizationShow", "recording"]
+__all__ = ["BELIEF_EVERY", "ContourShow", "LocalizationShow", "SlamShow", "recording"]
 
 #: Steps between two published beliefs (particle clouds and grids are the large messages).
 BELIEF_EVERY = 5
@@ -108,6 +108,26 @@ class LocalizationShow:
             self.recorder.write("/contact", {"distance_m": [
                 None if not math.isfinite(d) else float(d) for d in obs.distance_m]}, t_ns)
         self.steps += 1
+
+
+class SlamShow(LocalizationShow):
+    """:class:`LocalizationShow` for tactile SLAM
+    (:func:`feeler.experiments.slam.replay_first_run`): also the learned texture map on
+    ``/map/learned`` every :data:`BELIEF_EVERY` steps (the filter's ``map_estimate()``, tiles
+    of ``arena.tile_m``, row 0 of the arena at the top)."""
+
+    def __init__(self, sink: FoxgloveSink, arena: Any, layout: Any, *, recorder: Any = None
+                 ) -> None:
+        super().__init__(sink, arena, layout, recorder=recorder, filter_name="slam")
+
+    def __call__(self, k: int, episode: Any, filt: Any) -> None:
+        if k % BELIEF_EVERY == 0:
+            n = len(self.arena.tiles)
+            probs = filt.map_estimate().reshape(n, n, -1)[::-1]  # row 0 at the bottom
+            t_ns = int(round(float(episode.times_s[k]) * 1e9))
+            self.sink.log("/map/learned", fm.texture_map_grid(
+                t_ns, probs, self.arena.tile_m, self.arena.world.terrain.legend), t_ns)
+        super().__call__(k, episode, filt)
 
 
 class ContourShow:

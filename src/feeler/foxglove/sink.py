@@ -17,6 +17,9 @@ topic                      schema                        what
                                                          sensors on or off the track
 ``/belief/particles``      ``foxglove.PointCloud``       a particle filter's particles
 ``/belief/grid``           ``foxglove.Grid``             a grid filter's belief over position
+``/map/learned``           ``foxglove.Grid``             tactile SLAM's learned texture map:
+                                                         per tile each texture's probability
+                                                         and the most probable one's index
 ``/texture/probabilities`` JSON ``feeler.Probabilities`` per-window class probabilities
 ``/log``                   ``foxglove.Log``              events (whisks, turn-ins, stops, ...)
 ========================== ============================= ======================================
@@ -50,6 +53,7 @@ TOPICS: dict[str, str] = {
     "/whiskers": "SceneUpdate",
     "/belief/particles": "PointCloud",
     "/belief/grid": "Grid",
+    "/map/learned": "Grid",
     "/texture/probabilities": "json",
     "/log": "Log",
 }
