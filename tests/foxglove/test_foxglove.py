@@ -73,6 +73,16 @@ def test_poses_particles_grid_and_logs_decode_to_what_was_given(decode):
     assert softmax([0.0, math.log(3.0)]).tolist() == pytest.approx([0.25, 0.75])
 
 
+def test_the_learned_texture_map_decodes_as_a_grid_of_tiles(decode):
+    probs = np.array([[[0.7, 0.2, 0.1], [0.1, 0.1, 0.8]]])  # one row of two tiles
+    g = decode("foxglove.Grid", fm.texture_map_grid(0, probs, 0.5, ("a", "b", "c")).encode())
+    assert [f.name for f in g.fields] == ["best", "a", "b", "c"]
+    assert g.column_count == 2 and g.cell_size.x == 0.5 and g.cell_stride == 16
+    data = np.frombuffer(g.data, "<f4").reshape(1, 2, 4)
+    np.testing.assert_array_equal(data[0, :, 0], [0, 2])
+    np.testing.assert_allclose(data[0, :, 1:], probs[0], rtol=1e-6)
+
+
 def test_whiskers_touch_at_their_contact_distance(decode):
     from feeler.sim.tactile import CRUNCHBOT_LAYOUT as L
 

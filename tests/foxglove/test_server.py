@@ -21,7 +21,12 @@ import numpy as np
 import pytest
 
 from feeler.foxglove import TOPICS, ServerSink, publish_belief, publish_event, publish_poses
-from feeler.foxglove.publish import publish_probabilities, publish_scene, publish_whiskers
+from feeler.foxglove.publish import (
+    publish_probabilities,
+    publish_scene,
+    publish_texture_map,
+    publish_whiskers,
+)
 from feeler.world import make_arena
 
 PROTOCOL = "foxglove.sdk.v1"  # the SDK server's subprotocol (formerly foxglove.websocket.v1)
@@ -133,6 +138,7 @@ def test_the_server_advertises_every_topic_and_sends_each_schema(decode):
             publish_belief(server, t, Grid())
             publish_probabilities(server, t, ["vinyl", "rough"], [0.0, -1.0])
             publish_event(server, t, "hello")
+            publish_texture_map(server, t, np.full((2, 2, 3), 1 / 3), 0.5, ("a", "b", "c"))
 
         with _connect(port) as ws:
             channels = _advertised(ws, set(TOPICS))

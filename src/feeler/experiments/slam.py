@@ -45,8 +45,10 @@ from feeler.experiments.tactile_chain import make_observer
 from feeler.experiments.tactile_episode import dead_reckoning, simulate_episode, track
 from feeler.localization import LikelihoodTables, ParticleFilter, SlamFilter
 from feeler.localization.slam import KNOWN, contact_world, map_scores
+from feeler.world import Arena
 
-__all__ = ["CONTRACT_KEYS", "MAP_EVERY_S", "SlamConfig", "run", "slam_setup"]
+__all__ = ["CONTRACT_KEYS", "MAP_EVERY_S", "SlamConfig", "replay_first_run", "run", "scored_tiles",
+           "slam_setup"]
 
 CONTRACT_KEYS = (
     "runs", "seconds", "particles", "known", "observations", "map_accuracy",
@@ -136,28 +138,35 @@ def _slam_setup(loc: LocalizationConfig, known: str) -> _SlamSetup:
     contact = base.tables if known == "obstacles" else LikelihoodTables.from_world(
         world, base.tables.layout, cell_m=loc.cell_m, n_headings=loc.n_headings,
         model=base.tables.model)
-    legend = tuple(arena.world.terrain.legend)
-    truth = np.array([legend.index(t) for row in arena.tiles for t in row])
-    n = len(arena.tiles)
-    free = np.ones(n * n, dtype=bool)
-    for r, c in arena.obstacle_tiles:
-        free[r * n + c] = False
-    fits = _tiles_with_free_cells(base.tables, arena.tile_m, n)
-    free &= fits
-    if not free.any():
-        raise ParameterError("world: no free tile — every tile holds an obstacle or is too "
-                             "small for the robot's body")
+    truth, free = scored_tiles(arena, base.tables)
     return _SlamSetup(base, contact, truth, free)
 
 
-def _tiles_with_free_cells(tables: LikelihoodTables, tile_m: float, n: int) -> np.ndarray:
-    """Whether the body fits somewhere on each tile (a free cell of the full-map tables)."""
-    rows = (n - 1 - np.floor(tables.ys_m / tile_m)).astype(int)
-    cols = np.floor(tables.xs_m / tile_m).astype(int)
-    out = np.zeros(n * n, dtype=bool)
+def scored_tiles(arena: Arena, tables: LikelihoodTables) -> tuple[np.ndarray, np.ndarray]:
+    """The true texture index of each tile ``(n_tiles,)`` (row 0 at the top) and which tiles
+    are scored: no obstacle on them and the body fits somewhere on them (a free cell of
+    ``tables``).
+
+    Raises
+    ------
+    ParameterError
+        When no tile is free.
+    """
+    legend = tuple(arena.world.terrain.legend)
+    truth = np.array([legend.index(t) for row in arena.tiles for t in row])
+    n = len(arena.tiles)
+    rows = (n - 1 - np.floor(tables.ys_m / arena.tile_m)).astype(int)
+    cols = np.floor(tables.xs_m / arena.tile_m).astype(int)
+    free = np.zeros(n * n, dtype=bool)
     iy, ix = np.nonzero(tables.free)
-    out[rows[iy] * n + cols[ix]] = True
-    return out
+    ok = (rows[iy] >= 0) & (rows[iy] < n) & (cols[ix] >= 0) & (cols[ix] < n)
+    free[rows[iy][ok] * n + cols[ix][ok]] = True
+    for r, c in arena.obstacle_tiles:
+        free[r * n + c] = False
+    if not free.any():
+        raise ParameterError("world: no free tile — every tile holds an obstacle or is too "
+                             "small for the robot's body")
+    return truth, free
 
 
 def _crossed(layout, episode, tile_m: float, n: int) -> np.ndarray:

@@ -33,6 +33,9 @@ def layout():
         "/belief/grid": fl.BaseRendererGridTopicSettings(
             visible=True, color_mode="gradient", color_field="probability",
             gradient=("#00000000", "#ff7f0eff"), frame_locked=False),
+        "/map/learned": fl.BaseRendererGridTopicSettings(
+            visible=True, color_mode="colormap", color_field="best", color_map="turbo",
+            frame_locked=False),
     }
     scene = fl.ThreeDeePanel(title="arena", config=fl.ThreeDeeConfig(
         topics=topics, follow_tf="world", follow_mode="follow-none",

@@ -17,7 +17,8 @@ from feeler.foxglove import messages as fm
 from feeler.foxglove.sink import FoxgloveSink
 
 __all__ = ["fovea_cloud", "publish_belief", "publish_event", "publish_fovea", "publish_poses",
-           "publish_probabilities", "publish_scene", "publish_whiskers", "softmax"]
+           "publish_probabilities", "publish_scene", "publish_texture_map", "publish_whiskers",
+           "softmax"]
 
 
 def publish_scene(sink: FoxgloveSink, world: Any, t_ns: int = 0) -> None:
@@ -73,6 +74,14 @@ def publish_belief(sink: FoxgloveSink, t_ns: int, filt: Any) -> bool:
                                                 tables.cell_m, tables.origin_xy_m), t_ns)
         return True
     return False
+
+
+def publish_texture_map(sink: FoxgloveSink, t_ns: int, probability: np.ndarray, tile_m: float,
+                        textures: Sequence[str]) -> None:
+    """A learned texture map ``(n_rows, n_cols, n_textures)``, row 0 at the *top* (as an
+    arena's ``tiles``), on ``/map/learned``."""
+    p = np.asarray(probability, dtype=float)[::-1]  # the grid's row 0 is at the bottom
+    sink.log("/map/learned", fm.texture_map_grid(t_ns, p, tile_m, textures), t_ns)
 
 
 def fovea_cloud(prior_mean: Sequence[float], us: np.ndarray, vs: np.ndarray,

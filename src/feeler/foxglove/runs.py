@@ -123,10 +123,9 @@ class SlamShow(LocalizationShow):
     def __call__(self, k: int, episode: Any, filt: Any) -> None:
         if k % BELIEF_EVERY == 0:
             n = len(self.arena.tiles)
-            probs = filt.map_estimate().reshape(n, n, -1)[::-1]  # row 0 at the bottom
             t_ns = int(round(float(episode.times_s[k]) * 1e9))
-            self.sink.log("/map/learned", fm.texture_map_grid(
-                t_ns, probs, self.arena.tile_m, self.arena.world.terrain.legend), t_ns)
+            pub.publish_texture_map(self.sink, t_ns, filt.map_estimate().reshape(n, n, -1),
+                                    self.arena.tile_m, self.arena.world.terrain.legend)
         super().__call__(k, episode, filt)
 
 
