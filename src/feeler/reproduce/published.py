@@ -114,6 +114,18 @@ def _localization() -> list[Published]:
     return out
 
 
+def _slam() -> list[Published]:
+    base = ("sim", "slam", "--seconds", "600", "--particles", "100", "--seed", "0", "--jobs",
+            "2", "--no-progress")
+    out = []
+    for obs, known, runs, minutes in (("fast", "obstacles", 20, 12.0), ("full", "obstacles", 5, 4.0),
+                                      ("fast", "walls", 5, 3.5)):
+        path = f"docs/results/slam/{obs}_{known}.json"
+        out.append(Published(path, (*base, "--runs", str(runs), "--observations", obs,
+                                    "--known", known, "--json", path), "slam", minutes=minutes))
+    return out
+
+
 #: Every published record, in the order ``feeler results`` runs them.
 PUBLISHED: tuple[Published, ...] = (
     *_clustering(),
@@ -153,6 +165,7 @@ PUBLISHED: tuple[Published, ...] = (
                "docs/results/distance/cross_law.json"), "distance_laws"),
     *_borealtc(),
     *_localization(),
+    *_slam(),
     Published("docs/results/live/s.json",
               ("live", "--source", "synthetic", "--robot", "pty", "--seconds", "10", "--quiet",
                "--json", "docs/results/live/s.json"), "live", minutes=0.3),
