@@ -38,7 +38,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import logsumexp
 
 from feeler._validation import check_choice, check_int, check_real
 from feeler.errors import ParameterError
@@ -220,13 +219,13 @@ class SlamFilter(LocalizationFilter):
                          *self.tile_shape)
         with np.errstate(divide="ignore"):  # a weight of exactly 0 stays impossible
             logw = np.log(self.weights_) + ll
-        total = logsumexp(logw)
+        top = logw.max()
         self.resampled_ = False
-        if not math.isfinite(total):  # every particle ruled out: keep the belief as it was
+        if not math.isfinite(top):  # every particle ruled out: keep the belief as it was
             return
         self.logmaps_ = logmaps
-        self.weights_ = np.exp(logw - total)
-        self.weights_ /= self.weights_.sum()
+        w = np.exp(logw - top)
+        self.weights_ = w / w.sum()
         if effective_sample_size(self.weights_) < self.ess_fraction * self.n_particles:
             idx = systematic_resample(self.weights_, self.rng)
             self.particles_ = self.particles_[idx]
