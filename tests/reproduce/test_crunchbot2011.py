@@ -15,7 +15,7 @@ from feeler.synth import texture_sequence_recording
 TINY = Crunchbot2011Config(
     seconds_per_class=12.0, runs_per_class=2, windows_s=(0.05, 0.5), baseline_windows_s=(0.5,),
     n_splits=2, baseline_splits=1, trace_segments_s=(3.0, 3.0, 3.0), trace_tile_m=None,
-    test_repeats=1, localization_quick=True,
+    test_repeats=1, localization_quick=True, slam_runs=1, slam_seconds=12.0,
 )
 
 
@@ -42,6 +42,18 @@ def test_writes_report_figures_and_results(tiny_report):
     assert saved["config"]["n_splits"] == 2
     assert "5.68" in (out / "report.md").read_text()  # the paper's figure beside ours
     assert [d for d, _ in calls][:1] == ["Fig. 4 trace"]
+
+
+def test_the_report_has_its_slam_section_from_its_own_record(tiny_report):
+    out, res, calls = tiny_report
+    md = (out / "report.md").read_text()
+    assert "Tactile SLAM: the floor map learned by feel" in md and "What limits it" in md
+    for name in ("slam_time.png", "slam_map.png"):
+        assert (out / name).stat().st_size > 0, name
+    n = res["slam"]
+    assert n["runs"] == 1 and n["seconds"] == 12.0
+    assert f"| map accuracy, free tiles (median over runs) | {n['map_accuracy_median']:.2f} |" in md
+    assert ("tactile SLAM", 1) in calls
 
 
 def test_trace_switches_texture_near_the_true_boundaries(tiny_report):

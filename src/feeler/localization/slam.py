@@ -66,11 +66,16 @@ def contact_world(world: World, known: str) -> World:
 
 
 def tile_grid(tables: LikelihoodTables, tile_m: float) -> tuple[int, int]:
-    """``(n_rows, n_cols)`` of ``tile_m`` tiles over the tables' map, which they must tile
-    exactly."""
+    """``(n_rows, n_cols)`` of ``tile_m`` tiles over the map the tables were built on (its
+    terrain's extent; the cells' extent for tables without a world), which they must tile
+    exactly from its lower-left corner ``tables.origin_xy_m``."""
     tile_m = check_real("tile_m", tile_m, low=0, low_open=True)
-    _n_k, n_y, n_x = tables.shape
-    sizes = (n_y * tables.cell_m, n_x * tables.cell_m)
+    if tables.world is not None:
+        xmin, xmax, ymin, ymax = tables.world.terrain.extent
+        sizes = (ymax - ymin, xmax - xmin)
+    else:
+        _n_k, n_y, n_x = tables.shape
+        sizes = (n_y * tables.cell_m, n_x * tables.cell_m)
     n_rows, n_cols = (round(s / tile_m) for s in sizes)
     if n_rows < 1 or n_cols < 1 or any(abs(n * tile_m - s) > 1e-6 for n, s in
                                        zip((n_rows, n_cols), sizes, strict=True)):

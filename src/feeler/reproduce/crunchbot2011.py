@@ -50,6 +50,7 @@ from feeler.reproduce.shortfalls import (
     crunchbot2011_shortfalls,
     localization_shortfalls,
 )
+from feeler.reproduce.slam import add_slam_section, slam_record
 from feeler.synth.whisker import RATE_HZ
 
 __all__ = ["PAPER", "Crunchbot2011Config", "run"]
@@ -106,6 +107,11 @@ class Crunchbot2011Config:
         Whisk sweeps (rad) of the cross-law distance tables (empty: none). 0.05 is about
         CrunchBot's; 0.12 is near the largest before the nearest contacts saturate the sensor.
     seed : int
+    localization_runs, localization_seconds, localization_quick : int, float, bool
+        Sizes of the localisation section's runs (quick: smoke-sized).
+    slam_runs, slam_seconds : int, float
+        Runs of the tactile SLAM section and their length, s (>= 10; kept short: the README's
+        SLAM numbers come from the published 600 s records).
     """
 
     seconds_per_class: float = 60.0
@@ -128,6 +134,8 @@ class Crunchbot2011Config:
     localization_runs: int = 1
     localization_seconds: float = 60.0
     localization_quick: bool = False
+    slam_runs: int = 2
+    slam_seconds: float = 60.0
 
     def localization(self):
         """The sizes of the localisation section's runs."""
@@ -140,10 +148,11 @@ class Crunchbot2011Config:
             candidates=3, candidate_seconds=self.localization_seconds, seed=self.seed)
 
     def __post_init__(self) -> None:
-        for name in ("seconds_per_class", "classify_every_s", "trace_window_s", "tip_zone_mm"):
+        for name in ("seconds_per_class", "classify_every_s", "trace_window_s", "tip_zone_mm",
+                     "slam_seconds"):
             check_real(name, getattr(self, name), low=0, low_open=True)
         for name in ("runs_per_class", "n_splits", "baseline_splits", "n_bins", "n_whiskers",
-                     "test_repeats", "localization_runs"):
+                     "test_repeats", "localization_runs", "slam_runs"):
             check_int(name, getattr(self, name), low=1)
         if self.runs_per_class < 2:
             raise ParameterError(
@@ -179,6 +188,7 @@ class Crunchbot2011Config:
                 seconds_per_class=24.0, runs_per_class=3, windows_s=(0.01, 0.1, 0.5),
                 baseline_windows_s=(0.1,), n_splits=3, baseline_splits=2,
                 trace_segments_s=(4.0, 4.0, 4.0), test_repeats=2, localization_quick=True,
+                slam_runs=1, slam_seconds=20.0,
             ),
             **changes,
         )
@@ -255,6 +265,9 @@ def run(
     n_loc = 3 + len(loc_cfg.filters) * len(loc_cfg.starts)
     tick = progress("localisation", n_loc)
     loc = localization_records(loc_cfg, progress=lambda _msg: tick(1))
+    tick = progress("tactile SLAM", 1)
+    slam = slam_record(cfg.slam_runs, cfg.slam_seconds, cfg.seed)
+    tick(1)
 
     viz.save_figure(viz.texture_trace_figure(trace["whiskers"], trace["classes"], RATE_HZ),
                     out / "trace.png")
@@ -286,8 +299,10 @@ def run(
         k: ([r.to_dict() for r in v] if isinstance(v, list) else v.to_dict())
         for k, v in loc.items()
     }
+    results["slam"] = slam.to_dict()
     rep = _report(out, results, cfg)
     add_localization_section(rep, loc)
+    add_slam_section(rep, slam)
     add_shortfalls_section(rep, crunchbot2011_shortfalls(results, PAPER)
                            + localization_shortfalls(results["localization"]["table"]))
     rep.write(results)

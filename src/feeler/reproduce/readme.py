@@ -280,6 +280,47 @@ def localization(root: Path) -> str:
     return "\n".join(lines)
 
 
+def slam(root: Path) -> str:
+    import statistics
+
+    lines = ["| observations, known | runs × s | map accuracy: free / crossed tiles | map log "
+             "loss (nats) | median error (m) | known map (m) | dead reckoning (m) | final < "
+             "dead reckoning |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    recs = {}
+    for obs, known in (("fast", "obstacles"), ("full", "obstacles"), ("fast", "walls")):
+        d = _load(root, f"docs/results/slam/{obs}_{known}.json")
+        if d is None:
+            continue
+        recs[obs, known] = d
+        lines.append(
+            f"| {obs}, {'walls + obstacles' if known == 'obstacles' else 'walls only'} | "
+            f"{d['runs']} × {d['seconds']:g} | {d['map_accuracy_median']:.2f} / "
+            f"{d['map_accuracy_crossed_median']:.2f} | {d['map_log_loss_median']:.2f} | "
+            f"{d['median_error_m']:.3f} | {d['known_map_median_error_m']:.3f} | "
+            f"{d['odometry_median_error_m']:.3f} | "
+            f"{100 * d['better_than_odometry_fraction']:.0f} % |")
+    if not recs:
+        return "(no record: run `feeler results --only slam`)"
+    notes = []
+    fast, full = recs.get(("fast", "obstacles")), recs.get(("full", "obstacles"))
+    if fast is not None and full is not None:
+        k = full["runs"]
+        same = statistics.median(fast["map_accuracy"][:k])
+        notes.append(f"On the same {k} seeds the full chain's median map accuracy is "
+                     f"{full['map_accuracy_median']:.2f} against the fast mode's {same:.2f} "
+                     f"(difference {full['map_accuracy_median'] - same:+.2f}).")
+    b = _load(root, "benchmarks/results/slam.json")
+    if b is not None:
+        t = b["results"]["timings_ms"]
+        value, ok = b["results"]["goals"]["slam_step_ms_100"]
+        notes.append(f"SLAM step, 100 particles: {value:.2f} ms (goal ≤ "
+                     f"{b['settings']['goals']['slam_step_ms_100']:g} ms, "
+                     f"{'met' if ok else '**missed**'}; 1000 particles "
+                     f"{t['slam_1000']['best_ms']:.2f} ms; `python benchmarks/slam.py`, load "
+                     f"{b['machine'].get('load_average_1min_start') or 0:.1f}).")
+    return "\n".join(lines) + ("\n\n" + " ".join(notes) if notes else "")
+
+
 _DATA_LABELS = {
     "borealtc-imu": "BorealTC IMU, 1.7 s",
     "borealtc-imu+wheel": "BorealTC IMU + wheel, 1.7 s",
@@ -474,6 +515,7 @@ RENDERERS: dict[str, Callable[[Path], str]] = {
     "runtime_speed": runtime_speed,
     "localization_speed": localization_speed,
     "localization": localization,
+    "slam": slam,
     "accuracy": accuracy,
     "switching": switching,
 }
