@@ -290,18 +290,7 @@ def run(config: LocalizationConfig, *, command: str | None = None,
         raise ParameterError(f"config must be a LocalizationConfig, got {type(config).__name__}")
     cfg = config
     setup = build_setup(cfg)
-    seqs = np.random.SeedSequence(cfg.seed).spawn(cfg.runs)
-    if cfg.n_jobs == 1:
-        results = []
-        for s in seqs:
-            results.append(_one_run(cfg, setup, s))
-            if progress is not None:
-                progress(1)
-    else:
-        results = list(Parallel(n_jobs=min(cfg.n_jobs, cfg.runs))(
-            delayed(_one_run)(cfg, setup, s) for s in seqs))
-        if progress is not None:
-            progress(cfg.runs)
+    results = run_episodes(_one_run, cfg, setup, progress)
     numbers = summarise(cfg, results)
     arena = setup.arena
     figures = {
@@ -326,6 +315,25 @@ def run(config: LocalizationConfig, *, command: str | None = None,
             "0.15 m; odometry: dead reckoning from the tracked start belief.")
     return ExperimentRecord("localization", cfg, numbers, provenance(cfg.seed, command=command),
                             figures, desc)
+
+
+def run_episodes(one_run: Callable[[Any, Any, np.random.SeedSequence], dict], cfg: Any,
+                 setup: Any, progress: Callable[[int], None] | None = None) -> list[dict]:
+    """``one_run(cfg, setup, seq)`` for the ``cfg.runs`` seeds spawned from ``cfg.seed``, in
+    order, in ``cfg.n_jobs`` joblib processes; ``progress(k)`` after ``k`` more runs."""
+    seqs = np.random.SeedSequence(cfg.seed).spawn(cfg.runs)
+    if cfg.n_jobs == 1:
+        results = []
+        for s in seqs:
+            results.append(one_run(cfg, setup, s))
+            if progress is not None:
+                progress(1)
+        return results
+    results = list(Parallel(n_jobs=min(cfg.n_jobs, cfg.runs))(
+        delayed(one_run)(cfg, setup, s) for s in seqs))
+    if progress is not None:
+        progress(cfg.runs)
+    return results
 
 
 def replay_first_run(config: LocalizationConfig,

@@ -29,7 +29,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from joblib import Parallel, delayed
 
 from feeler._validation import check_choice, check_int, check_real
 from feeler.errors import ParameterError
@@ -39,6 +38,7 @@ from feeler.experiments.localization import (
     _start_belief,
     arena_figure_data,
     build_setup,
+    run_episodes,
 )
 from feeler.experiments.record import ExperimentRecord, provenance
 from feeler.experiments.tactile_chain import make_observer
@@ -273,18 +273,7 @@ def run(config: SlamConfig, *, command: str | None = None,
         raise ParameterError(f"config must be a SlamConfig, got {type(config).__name__}")
     cfg = config
     setup = slam_setup(cfg)
-    seqs = np.random.SeedSequence(cfg.seed).spawn(cfg.runs)
-    if cfg.n_jobs == 1:
-        results = []
-        for s in seqs:
-            results.append(_one_run(cfg, setup, s))
-            if progress is not None:
-                progress(1)
-    else:
-        results = list(Parallel(n_jobs=min(cfg.n_jobs, cfg.runs))(
-            delayed(_one_run)(cfg, setup, s) for s in seqs))
-        if progress is not None:
-            progress(cfg.runs)
+    results = run_episodes(_one_run, cfg, setup, progress)
     numbers = summarise(cfg, results)
     numbers["free_tiles"] = int(setup.free.sum())
     arena = setup.base.arena
