@@ -285,7 +285,7 @@ def slam(root: Path) -> str:
 
     lines = ["| observations, known | runs × s | map accuracy: free / crossed tiles | map log "
              "loss (nats) | median error (m) | known map (m) | dead reckoning (m) | final < "
-             "dead reckoning |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "dead reckoning | lost (final > 0.15 m) |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     recs = {}
     for obs, known in (("fast", "obstacles"), ("full", "obstacles"), ("fast", "walls")):
         d = _load(root, f"docs/results/slam/{obs}_{known}.json")
@@ -298,7 +298,8 @@ def slam(root: Path) -> str:
             f"{d['map_accuracy_crossed_median']:.2f} | {d['map_log_loss_median']:.2f} | "
             f"{d['median_error_m']:.3f} | {d['known_map_median_error_m']:.3f} | "
             f"{d['odometry_median_error_m']:.3f} | "
-            f"{100 * d['better_than_odometry_fraction']:.0f} % |")
+            f"{100 * d['better_than_odometry_fraction']:.0f} % | "
+            f"{sum(e > 0.15 for e in d['final_error_m'])} of {d['runs']} |")
     if not recs:
         return "(no record: run `feeler results --only slam`)"
     notes = []
@@ -309,6 +310,13 @@ def slam(root: Path) -> str:
         notes.append(f"On the same {k} seeds the full chain's median map accuracy is "
                      f"{full['map_accuracy_median']:.2f} against the fast mode's {same:.2f} "
                      f"(difference {full['map_accuracy_median'] - same:+.2f}).")
+    for (obs, known), d in recs.items():
+        worse = [(e, o) for e, o in zip(d["final_error_m"], d["odometry_final_error_m"],
+                                        strict=True) if e >= o]
+        if worse:
+            notes.append(f"{obs}, {known} known: dead reckoning ends closer in "
+                         f"{len(worse)} run(s) (SLAM / dead reckoning final: "
+                         + ", ".join(f"{e:.3f} / {o:.3f} m" for e, o in worse) + ").")
     b = _load(root, "benchmarks/results/slam.json")
     if b is not None:
         t = b["results"]["timings_ms"]
