@@ -118,8 +118,9 @@ def _slam() -> list[Published]:
     base = ("sim", "slam", "--seconds", "600", "--particles", "100", "--seed", "0", "--jobs",
             "2", "--no-progress")
     out = []
-    for obs, known, runs, minutes in (("fast", "obstacles", 20, 12.0), ("full", "obstacles", 5, 4.0),
-                                      ("fast", "walls", 5, 3.5)):
+    # measured at a load of 10-13 on two cores: 22, 12.5 and 5 min
+    for obs, known, runs, minutes in (("fast", "obstacles", 20, 22.0),
+                                      ("full", "obstacles", 5, 12.5), ("fast", "walls", 5, 5.0)):
         path = f"docs/results/slam/{obs}_{known}.json"
         out.append(Published(path, (*base, "--runs", str(runs), "--observations", obs,
                                     "--known", known, "--json", path), "slam", minutes=minutes))
