@@ -14,13 +14,12 @@ import functools
 import json
 import os
 import shutil
+import sys
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from types import MappingProxyType
 from typing import IO, Any
-
-import numpy as np
 
 from feeler.errors import FeelerError
 
@@ -221,9 +220,10 @@ def output_dir(path: str | os.PathLike[str], *, keep_partial: bool = False) -> I
 
 def json_default(o: Any) -> Any:
     """``json.dumps(default=...)`` for numpy scalars and arrays and paths."""
-    if isinstance(o, np.generic):
+    np = sys.modules.get("numpy")  # a numpy value means numpy is imported; not imported here
+    if np is not None and isinstance(o, np.generic):
         return o.item()
-    if isinstance(o, np.ndarray):
+    if np is not None and isinstance(o, np.ndarray):
         return o.tolist()
     if isinstance(o, os.PathLike):
         return os.fspath(o)

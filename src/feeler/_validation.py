@@ -20,12 +20,16 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from collections.abc import Iterable
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from feeler.errors import ParameterError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+# numpy is imported where a check needs it: every command's parser imports this module.
 
 __all__ = ["check_bool", "check_choice", "check_int", "check_odd", "check_real", "check_rng"]
 
@@ -88,9 +92,15 @@ def check_odd(name: str, value: Any, *, low: int = 1) -> int:
 
 def check_bool(name: str, value: Any) -> bool:
     """``True`` or ``False`` (NumPy booleans too), not a truthy stand-in."""
-    if not isinstance(value, bool | np.bool_):
+    if not isinstance(value, bool) and not _is_numpy_bool(value):
         raise ParameterError(f"{name} must be True or False, got {value!r}")
     return bool(value)
+
+
+def _is_numpy_bool(value: Any) -> bool:
+    """A NumPy boolean (only possible once numpy is imported, so it is not imported here)."""
+    np = sys.modules.get("numpy")
+    return np is not None and isinstance(value, np.bool_)
 
 
 def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
@@ -104,6 +114,7 @@ def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
 def check_rng(name: str, value: Any) -> np.random.Generator:
     """A :class:`numpy.random.Generator` as is, or a new one from a SeedSequence or an int >= 0.
 
+    >>> import numpy as np
     >>> g = np.random.default_rng(3)
     >>> check_rng("rng", g) is g
     True
@@ -114,6 +125,8 @@ def check_rng(name: str, value: Any) -> np.random.Generator:
     ...
     feeler.errors.ParameterError: rng must be a numpy.random.Generator, a SeedSequence or an int >= 0, got -1
     """
+    import numpy as np
+
     if isinstance(value, np.random.Generator):
         return value
     if isinstance(value, np.random.SeedSequence):

@@ -101,3 +101,32 @@ def test_version_and_the_command_list_import_no_command_module():
                          timeout=60)
     assert out.stdout.startswith("feeler ")
     assert out.stderr.strip() == "['feeler.cli.main']"
+
+
+HEAVY = ("sklearn", "scipy", "numba", "numpy", "matplotlib", "zmq", "joblib")
+
+
+def test_building_each_commands_parser_imports_no_compute_library():
+    """Every ``feeler COMMAND --help`` builds only that command's parser: none of the
+    libraries behind the models, features and simulators is imported (so it starts fast)."""
+    import json
+    import subprocess
+    import sys
+
+    code = (
+        "import json, sys\nfrom feeler.cli.main import COMMANDS, build_parser\n"
+        f"heavy = {HEAVY!r}\nfound = {{}}\n"
+        "for name in COMMANDS:\n"
+        "    before = set(sys.modules)\n"
+        "    build_parser((name,))\n"
+        "    found[name] = sorted(m for m in set(sys.modules) - before "
+        "if m.split('.')[0] in heavy)\n"
+        "print(json.dumps(found))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True)
+    from feeler.cli.main import COMMANDS as TOP_LEVEL
+
+    found = json.loads(out.stdout)
+    assert set(found) == set(TOP_LEVEL)
+    assert {name: mods for name, mods in found.items() if mods} == {}

@@ -15,9 +15,10 @@ from feeler.cli.common import (
     dump_json,
     progress,
 )
-from feeler.experiments.clustering import SCALINGS, ClusterConfig, run_cell
-from feeler.models import CLUSTERERS
-from feeler.synth import SYNTHETIC_SEQUENCES
+from feeler.cli.names import names_of
+
+CLUSTERERS = names_of("feeler.models:CLUSTERERS")
+SYNTHETIC_SEQUENCES = names_of("feeler.synth:SYNTHETIC_SEQUENCES")
 
 __all__ = ["main", "register"]
 
@@ -46,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         sub,
         "cluster",
         "cluster a sequence of windows without labels and score it against the truth",
-        details="Methods: " + ", ".join(CLUSTERERS.names()) + ". On a dataset whose "
+        details="Methods: " + ", ".join(CLUSTERERS) + ". On a dataset whose "
         "runs each hold one terrain, the runs of the classes are interleaved (A1, B1, A2, "
         "...); recordings whose terrain changes inside a run (labels in <run>.labels.csv "
         "sidecars) are taken in order. The labels only score the result: the methods see the "
@@ -91,7 +92,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="principal components kept (0: none; default auto: all features when there are "
         "at most 8 — one channel of paper8 — else 2, the paper's)")
     p.add_argument(
-        "--scaling", default="log", choices=SCALINGS,
+        "--scaling", default="log", choices=names_of("feeler.experiments.clustering:SCALINGS"),
         help="compress each feature by a signed log of its median magnitude before "
         "standardising (log, the default), or standardise the raw values (standard)")
     p.add_argument(
@@ -111,6 +112,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_cluster(args: argparse.Namespace) -> int:
+    from feeler.experiments.clustering import ClusterConfig, run_cell
+
     check_window_options(args)
     cfg = ClusterConfig(
         data=str(args.data), method=args.method, window_s=args.window_s, hop_s=args.hop_s,

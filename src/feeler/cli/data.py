@@ -7,8 +7,6 @@ import csv
 import logging
 from pathlib import Path
 
-import numpy as np
-
 from feeler._files import atomic_write, staged_dir
 from feeler._validation import check_choice, check_int, check_real
 from feeler.cli.common import (
@@ -19,16 +17,11 @@ from feeler.cli.common import (
     dump_json,
     load,
 )
+from feeler.cli.names import names_of
 from feeler.errors import ParameterError
-from feeler.features import FEATURE_SETS, FeatureExtractor
-from feeler.signals import (
-    UnevenStampsError,
-    inspect_rosbag,
-    is_rosbag,
-    make_windows,
-    write_npz,
-    write_wav,
-)
+
+# numpy, the readers and the feature sets are imported by the commands that use them, so
+# that building the parsers (every ``--help``) imports none of them.
 
 logger = logging.getLogger(__name__)
 
@@ -120,9 +113,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         examples=["features --data rod --window-s 1 --out features.csv"],
     )
     add_data_options(p)
-    p.add_argument(
-        "--features", default="paper8", help=f"feature set ({', '.join(FEATURE_SETS.names())})"
-    )
+    p.add_argument("--features", default="paper8",
+                   help=f"feature set ({', '.join(names_of('feeler.features:FEATURE_SETS'))})")
     p.add_argument("--out", required=True, help="CSV file to write")
     p.set_defaults(func=cmd_features, output_files=("out",))
 
@@ -189,6 +181,8 @@ def _info_args(args: argparse.Namespace) -> argparse.Namespace:
 def _bag_summary(args: argparse.Namespace) -> dict:
     """The summary of one ROS bag, with its topics' clocks; uneven stamps are reported, not
     refused (the rate is then the first topic's median, the time what all topics cover)."""
+    from feeler.signals import UnevenStampsError, inspect_rosbag
+
     stamps = inspect_rosbag(args.path, topics=args.topics)
     try:
         s = load(_info_args(args)).summary()
@@ -207,6 +201,8 @@ def _bag_summary(args: argparse.Namespace) -> dict:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
+    from feeler.signals import is_rosbag
+
     s = _bag_summary(args) if is_rosbag(args.path) else load(_info_args(args)).summary()
     print(
         f"{s['root']}: {s['n_runs']} run{'s' if s['n_runs'] != 1 else ''}, {s['total_s']:.1f} s, "
@@ -233,6 +229,10 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from feeler.signals import write_npz, write_wav
+
     ds = load(_info_args(args))
     if args.to == "wav":  # refuse before writing anything
         for rec in ds:
@@ -256,6 +256,9 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
 
 def cmd_features(args: argparse.Namespace) -> int:
+    from feeler.features import FeatureExtractor
+    from feeler.signals import make_windows
+
     check_window_options(args)
     ds = load(args)
     w = make_windows(ds, window_s=args.window_s, hop_s=args.hop_s, straddle=args.straddle)

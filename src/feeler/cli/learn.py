@@ -5,9 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
-
-import numpy as np
-from threadpoolctl import threadpool_limits
+from typing import TYPE_CHECKING
 
 from feeler import __version__
 from feeler._files import atomic_path, atomic_write
@@ -27,18 +25,21 @@ from feeler.cli.common import (
     progress,
     require_classes,
 )
+from feeler.cli.names import names_of
 from feeler.errors import DataError, ParameterError
-from feeler.evaluation import PROTOCOLS, SMOOTHERS, evaluate
-from feeler.features import FEATURE_SETS, FeatureExtractor
-from feeler.models import MODELS, TrainedModel, load_model, make_model, save_model
-from feeler.signals import WindowSet, make_windows, read_recording
+
+if TYPE_CHECKING:
+    from feeler.signals import WindowSet
+
+# numpy, scikit-learn and the data readers are imported by the commands that use them, so
+# that building the parsers (every ``--help``) imports none of them.
 
 
 def _model_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--model", default="mlp", help=f"model ({', '.join(MODELS.names())})")
-    p.add_argument(
-        "--features", default="paper8", help=f"feature set ({', '.join(FEATURE_SETS.names())})"
-    )
+    p.add_argument("--model", default="mlp",
+                   help=f"model ({', '.join(names_of('feeler.models:MODELS'))})")
+    p.add_argument("--features", default="paper8",
+                   help=f"feature set ({', '.join(names_of('feeler.features:FEATURE_SETS'))})")
     p.add_argument(
         "--pca", type=int, default=None,
         help="keep this many principal components of the features (default: all features)",
@@ -77,12 +78,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--protocol",
         default="runs",
-        choices=PROTOCOLS,
+        choices=names_of("feeler.evaluation:PROTOCOLS"),
         help="runs: split whole runs (honest); paper: random split of windows",
     )
     p.add_argument("--splits", type=int, default=25, help="repeated splits")
     p.add_argument(
-        "--smooth", default=None, choices=SMOOTHERS,
+        "--smooth", default=None, choices=names_of("feeler.evaluation:SMOOTHERS"),
         help="also score after causal smoothing along each test run (an HMM forward filter "
         "with a sticky transition), reported apart from the per-window accuracy "
         "(default: none)",
@@ -166,6 +167,8 @@ def _check_pca(args: argparse.Namespace, w: WindowSet) -> None:
         return
     if args.model in _RAW_MODELS:
         raise ParameterError(f"--pca does not apply to {args.model} (it reads raw samples)")
+    from feeler.features import FeatureExtractor
+
     fx = FeatureExtractor(args.features, channels=list(w.channels)).fit(w.X[:64])
     n_features = len(fx.get_feature_names_out())
     limit = min(n_features, len(w))
@@ -178,6 +181,8 @@ def _check_pca(args: argparse.Namespace, w: WindowSet) -> None:
 
 def _windows(args: argparse.Namespace, command: str) -> WindowSet:
     """Checked options, the dataset's windows, at least two classes, a valid ``--pca``."""
+    from feeler.signals import make_windows
+
     check_window_options(args)
     check_jobs(args)
     ds = load(args)
@@ -189,6 +194,11 @@ def _windows(args: argparse.Namespace, command: str) -> WindowSet:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from feeler.evaluation import evaluate
+    from feeler.models import make_model
+
     check_int("splits", args.splits, low=1)
     check_real("test_size", args.test_size, low=0, high=1, low_open=True, high_open=True)
     subsets = _subsets(args.subset)
@@ -259,6 +269,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    from feeler.models import TrainedModel, make_model, save_model
+
     w = _windows(args, "train")
     with threadpool_limits(limits=1):  # small dense layers: one BLAS thread is fastest
         est = make_model(
@@ -293,6 +308,9 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
+    from feeler.models import load_model
+    from feeler.signals import make_windows, read_recording
+
     tm = load_model(args.model)
     if len(tm.classes) < 2:
         raise DataError(

@@ -5,17 +5,17 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from feeler._files import check_output_dir, check_output_file, write_json
 from feeler.cli.common import add_command, progress
-from feeler.experiments.localization import (
-    CONTRACT_KEYS,
-    OBSERVATIONS,
-    STARTS,
-    LocalizationConfig,
-    run,
-)
-from feeler.experiments.record import jsonable
+from feeler.cli.names import defaults_of, names_of
+
+if TYPE_CHECKING:
+    from feeler.experiments.localization import LocalizationConfig
+
+OBSERVATIONS = names_of("feeler.experiments.localization:OBSERVATIONS")
+STARTS = names_of("feeler.experiments.localization:STARTS")
 
 __all__ = ["cmd_localize", "register_localize"]
 
@@ -24,7 +24,7 @@ FILTER_NAMES = ("foveal", "grid", "particle", "multi", "ekf", "odometry")
 
 def register_localize(sim_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add the ``localize`` command to the ``feeler sim`` sub-commands."""
-    d = LocalizationConfig()
+    d = defaults_of("feeler.experiments.localization:LocalizationConfig")
     p = add_command(
         sim_subparsers,
         "localize",
@@ -101,6 +101,9 @@ def _record(cfg: LocalizationConfig, path: Path) -> dict:
 
 
 def cmd_localize(args: argparse.Namespace) -> int:
+    from feeler.experiments.localization import CONTRACT_KEYS, LocalizationConfig, run
+    from feeler.experiments.record import jsonable
+
     json_path = check_output_file(args.json)
     record_path = None if args.record is None else check_output_file(args.record)
     out_dir = None if args.out is None else check_output_dir(args.out)

@@ -7,8 +7,7 @@ import contextlib
 import math
 import sys
 from collections.abc import Callable
-
-from tqdm import tqdm
+from typing import Any
 
 from feeler._files import output_dir
 from feeler._validation import check_int
@@ -81,12 +80,14 @@ class _Bars:
 
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled
-        self.bar: tqdm | None = None
+        self.bar: Any = None  # a tqdm bar while a stage runs
 
     def __call__(self, desc: str, total: int) -> Callable[[int], None]:
         self.close()
         if not self.enabled:
             return lambda n=1: None
+        from tqdm import tqdm
+
         self.bar = tqdm(total=total, desc=desc, file=sys.stderr, leave=False, dynamic_ncols=True)
         return self.bar.update
 

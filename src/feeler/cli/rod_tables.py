@@ -7,9 +7,8 @@ import re
 import sys
 
 from feeler.cli.common import add_command, dump_json, progress
+from feeler.cli.names import defaults_of
 from feeler.errors import ParameterError
-from feeler.experiments.speed_sweep import SpeedSweepConfig, run_speed_sweep
-from feeler.experiments.table1 import Table1SeedsConfig, run_table1_seeds
 
 __all__ = ["cmd_speed_sweep", "cmd_table1", "parse_seeds", "parse_speeds", "register_rod_tables"]
 
@@ -60,7 +59,7 @@ def parse_speeds(text: str) -> tuple[float, ...]:
 
 def register_rod_tables(sim_subparsers: argparse._SubParsersAction) -> None:
     """Add ``table1`` and ``speed-sweep`` to the ``feeler sim`` sub-commands."""
-    d = Table1SeedsConfig()
+    d = defaults_of("feeler.experiments.table1:Table1SeedsConfig")
     t = add_command(
         sim_subparsers,
         "table1",
@@ -92,7 +91,7 @@ def register_rod_tables(sim_subparsers: argparse._SubParsersAction) -> None:
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=cmd_table1, output_files=("json",))
 
-    s = SpeedSweepConfig()
+    s = defaults_of("feeler.experiments.speed_sweep:SpeedSweepConfig")
     p = add_command(
         sim_subparsers,
         "speed-sweep",
@@ -136,6 +135,8 @@ def _pct(x: float) -> str:
 
 
 def cmd_table1(args: argparse.Namespace) -> int:
+    from feeler.experiments.table1 import Table1SeedsConfig, run_table1_seeds
+
     cfg = Table1SeedsConfig(seeds=parse_seeds(args.seeds),
                             seconds_per_class=args.seconds_per_class,
                             runs_per_class=args.runs_per_class, n_splits=args.splits)
@@ -167,6 +168,8 @@ def cmd_table1(args: argparse.Namespace) -> int:
 
 
 def cmd_speed_sweep(args: argparse.Namespace) -> int:
+    from feeler.experiments.speed_sweep import SpeedSweepConfig, run_speed_sweep
+
     cfg = SpeedSweepConfig(speeds_mps=parse_speeds(args.speeds), n_splits=args.splits,
                            seconds_per_class=args.seconds_per_class,
                            runs_per_class=args.runs_per_class, test_runs=args.test_runs,

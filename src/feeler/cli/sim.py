@@ -4,40 +4,37 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import sys
 import time
 from pathlib import Path
-
-import numpy as np
 
 from feeler import __version__
 from feeler._files import check_output_file
 from feeler.cli.common import add_command, dump_json, progress
 from feeler.cli.localize import register_localize
+from feeler.cli.names import defaults_of, names_of
 from feeler.cli.rod_tables import register_rod_tables
 from feeler.cli.switching import register_switching
 from feeler.cli.transition import register_table2, register_transition
-from feeler.control import FollowerConfig, run_contour
 from feeler.errors import DataError, ParameterError
-from feeler.experiments.contour import SENSORS, ContourExperimentConfig, build_setup
-from feeler.sim import RasterTrack
-from feeler.viz import save_figure
-from feeler.viz.trajectory import trajectory_figure
-from feeler.world import load_map, make_track
+
+# numpy, the simulator, the classifier and matplotlib are imported by the commands that use
+# them, so that building the parsers (every ``--help``) imports none of them.
 
 
 def _csv(text: str) -> tuple[str, ...]:
     return tuple(t.strip() for t in text.split(",") if t.strip())
 
 
-def _pose(text: str) -> np.ndarray:
+def _pose(text: str) -> tuple[float, float, float]:
     try:
         values = [float(t) for t in text.split(",")]
     except ValueError:
         values = []
-    if len(values) != 3 or not np.all(np.isfinite(values)):
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"expected X,Y,THETA (m, m, rad), got {text!r}")
-    return np.array(values)
+    return (values[0], values[1], values[2])
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -70,12 +67,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--max-sim-s", type=float, default=None,
                    help="simulated time limit, s (default: 60 s + 4 × loops × lap length / V)")
     c.add_argument("--seed", type=int, default=0, help="seeds data, classifier, track and run")
-    c.add_argument("--sensor", default="playback", choices=SENSORS,
+    c.add_argument("--sensor", default="playback", choices=names_of("feeler.experiments.contour:SENSORS"),
                    help="play back the held-out test runs (the paper's way) or synthesise")
     c.add_argument("--window-s", type=float, default=1.0, help="classifier window, s")
     c.add_argument("--decision-s", type=float, default=0.2, help="time between decisions, s")
     c.add_argument("--turn-rate", type=float, default=None, metavar="RAD_PER_S",
-                   help=f"θ̇_TR (default {FollowerConfig().turn_rate_radps:g} rad/s)")
+                   help="θ̇_TR (default "
+                   f"{defaults_of('feeler.control:FollowerConfig').turn_rate_radps:g} rad/s)")
     c.add_argument("--seconds-per-class", type=float, default=300.0,
                    help="synthetic data per surface, s (default 300)")
     c.add_argument("--runs-per-class", type=int, default=6,
@@ -100,6 +98,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _track(args: argparse.Namespace, track_terrain: str):
+    import numpy as np
+
+    from feeler.sim import RasterTrack
+    from feeler.world import load_map, make_track
+
     if args.map is None:
         if args.start is not None:
             raise ParameterError("--start needs --map (the generated track has its own start)")
@@ -109,10 +112,16 @@ def _track(args: argparse.Namespace, track_terrain: str):
     if track_terrain not in terrain.legend:
         raise DataError(f"{args.map}: a contour track must be {track_terrain!r} on grass; the "
                         f"map's terrains are {', '.join(terrain.legend)}")
-    return RasterTrack.from_map(terrain, track_terrain=track_terrain, start_pose=args.start)
+    start = None if args.start is None else np.array(args.start)
+    return RasterTrack.from_map(terrain, track_terrain=track_terrain, start_pose=start)
 
 
 def cmd_contour(args: argparse.Namespace) -> int:
+    from feeler.control import FollowerConfig, run_contour
+    from feeler.experiments.contour import ContourExperimentConfig, build_setup
+    from feeler.viz import save_figure
+    from feeler.viz.trajectory import trajectory_figure
+
     t0 = time.perf_counter()
     follower = FollowerConfig() if args.turn_rate is None else FollowerConfig(
         turn_rate_radps=args.turn_rate)

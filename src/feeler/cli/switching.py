@@ -13,20 +13,15 @@ from feeler.cli.common import (
     dump_json,
     progress,
 )
+from feeler.cli.names import defaults_of, names_of
 from feeler.cli.rod_tables import parse_seeds, parse_speeds
-from feeler.experiments.clustering import SCALINGS
-from feeler.experiments.switching import (
-    SWITCHING_VARIANTS,
-    SwitchingBenchmarkConfig,
-    run_switching_benchmark,
-)
 
 __all__ = ["cmd_switching", "register_switching"]
 
 
 def register_switching(sim_subparsers: argparse._SubParsersAction) -> None:
     """Add ``switching`` to the ``feeler sim`` sub-commands."""
-    d = SwitchingBenchmarkConfig()
+    d = defaults_of("feeler.experiments.switching:SwitchingBenchmarkConfig")
     p = add_command(
         sim_subparsers,
         "switching",
@@ -59,10 +54,10 @@ def register_switching(sim_subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--stays", type=int, default=d.n_stays,
                    help=f"stays per drive (default {d.n_stays})")
     p.add_argument("--methods", type=_csv_list, default=d.variants, metavar="M,...",
-                   help=f"methods (of {', '.join(SWITCHING_VARIANTS)}; default all)")
+                   help=f"methods (of {', '.join(d.variants)}; default all)")
     p.add_argument("--recommended", default=d.recommended,
                    help=f"the method the goals are checked for (default {d.recommended})")
-    p.add_argument("--scaling", default=d.scaling, choices=SCALINGS,
+    p.add_argument("--scaling", default=d.scaling, choices=names_of("feeler.experiments.clustering:SCALINGS"),
                    help="feature scaling before standardising (default log)")
     p.add_argument("--pca", type=int, default=0,
                    help="principal components kept (default 0: all features)")
@@ -74,6 +69,8 @@ def register_switching(sim_subparsers: argparse._SubParsersAction) -> None:
 
 
 def cmd_switching(args: argparse.Namespace) -> int:
+    from feeler.experiments.switching import SwitchingBenchmarkConfig, run_switching_benchmark
+
     check_jobs(args)
     d = SwitchingBenchmarkConfig()
     cfg = SwitchingBenchmarkConfig(

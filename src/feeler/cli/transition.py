@@ -6,15 +6,10 @@ import argparse
 import sys
 
 from feeler.cli.common import add_command, dump_json, progress
-from feeler.experiments.transition import (
-    METHODS,
-    PAPER_TABLE2,
-    RETURN_PATHS,
-    Table2Config,
-    TransitionConfig,
-    run_table2,
-    run_transition,
-)
+from feeler.cli.names import PAPER_TABLE2_TRAIN_S, defaults_of, names_of
+
+METHODS = names_of("feeler.experiments.transition:METHODS")
+RETURN_PATHS = names_of("feeler.experiments.transition:RETURN_PATHS")
 
 __all__ = ["cmd_table2", "cmd_transition", "register_table2", "register_transition"]
 
@@ -38,7 +33,7 @@ def _add_return_options(t: argparse.ArgumentParser) -> None:
 
 def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add the ``transition`` command to the ``feeler sim`` sub-commands."""
-    defaults = TransitionConfig()
+    defaults = defaults_of("feeler.experiments.transition:TransitionConfig")
     t = add_command(
         sim_subparsers,
         "transition",
@@ -58,8 +53,8 @@ def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.
     )
     t.add_argument("--pair", type=_pair, required=True, metavar="A,B",
                    help="surfaces: A (trained first, target of the return) and B; the paper: "
-                   + "; ".join(f"{a},{b} ({v['train_s']:g} s)"
-                               for (a, b), v in PAPER_TABLE2.items()))
+                   + "; ".join(f"{a},{b} ({train_s:g} s)"
+                               for (a, b), train_s in PAPER_TABLE2_TRAIN_S.items()))
     t.add_argument("--train-s", type=float, required=True, metavar="S",
                    help="training drive, s (the crossing is at S/2)")
     t.add_argument("--trials", type=int, default=20, help="trials (default 20)")
@@ -88,6 +83,8 @@ def register_transition(sim_subparsers: argparse._SubParsersAction) -> argparse.
 
 
 def cmd_transition(args: argparse.Namespace) -> int:
+    from feeler.experiments.transition import PAPER_TABLE2, TransitionConfig, run_transition
+
     cfg = TransitionConfig(
         pair=tuple(args.pair), train_s=args.train_s, n_trials=args.trials, method=args.method,
         seed=args.seed, window_s=args.window_s, hop_s=args.hop_s, tolerance=args.tolerance,
@@ -110,7 +107,7 @@ def cmd_transition(args: argparse.Namespace) -> int:
 
 def register_table2(sim_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add the ``table2`` command (the paper's three pairs × models) to ``feeler sim``."""
-    defaults = Table2Config()
+    defaults = defaults_of("feeler.experiments.transition:Table2Config")
     t = add_command(
         sim_subparsers,
         "table2",
@@ -136,6 +133,8 @@ def register_table2(sim_subparsers: argparse._SubParsersAction) -> argparse.Argu
 
 
 def cmd_table2(args: argparse.Namespace) -> int:
+    from feeler.experiments.transition import PAPER_TABLE2, Table2Config, run_table2
+
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
     cfg = Table2Config(n_trials=args.trials, seed=args.seed, methods=methods,
                        return_path=args.return_path, refit=args.refit)
