@@ -158,6 +158,79 @@ def kill_parent(trials: int) -> dict:
     return {"runs": runs}
 
 
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return ""
+
+
+def kill_parent_pty(trials: int) -> dict:
+    """kill -9 of ``feeler live --robot pty --behaviour explore``: the simulated Create 2 is
+    feeler's own child (of the base process); what it received is read from its summary
+    (``--robot-log``), written when it exits."""
+    import json
+    import tempfile
+
+    runs = []
+    for _ in range(trials):
+        before = _rings()
+        with tempfile.TemporaryDirectory() as tmp:
+            log = Path(tmp) / "robot.json"
+            proc = subprocess.Popen(
+                [*FEELER, "live", "--robot", "pty", "--behaviour", "explore", "--seconds",
+                 "120", "--quiet", "--robot-log", str(log)], stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL, start_new_session=True)
+            try:
+                deadline = time.monotonic() + 180
+                sim = None
+                while sim is None and time.monotonic() < deadline:
+                    sim = next((k for k in _descendants(proc.pid)
+                                if "feeler.robots._sim_main" in _cmdline(k)), None)
+                    time.sleep(0.05)
+                time.sleep(2.0)  # the base has put the robot on its way
+                kids = _descendants(proc.pid)
+                ring = {r for r in _rings() - before if int(r.split("_")[2]) in kids}
+                t0, wall0 = time.monotonic(), time.time()
+                os.kill(proc.pid, signal.SIGKILL)
+                proc.wait()
+                gone_at = ring_at = None
+                while time.monotonic() - t0 < 10 and None in (gone_at, ring_at):
+                    now = time.monotonic() - t0
+                    if gone_at is None and not any(map(_alive, kids)):
+                        gone_at = now
+                    if ring_at is None and not (_rings() & ring):
+                        ring_at = now
+                    time.sleep(0.002)
+                summary = json.loads(log.read_text()) if log.exists() else None
+            finally:
+                if proc.poll() is None:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
+        run = {"processes": len(kids), "simulator_child": sim in kids,
+               "processes_gone_s": gone_at, "ring_gone_s": ring_at, "summary": log.name
+               if summary else None, "drove": False, "stop_s": None, "pose_still": False}
+        if summary:
+            drives = summary["drives"]
+            run["drove"] = any(d["wheels_mm_s"] != [0, 0] for d in drives
+                               if d["wall_s"] < wall0)
+            # the zero-speed command that followed the kill, and the pose from then on
+            stop = next((d for d in drives if d["wall_s"] >= wall0
+                         and d["wheels_mm_s"] == [0, 0]), None)
+            if stop is not None:
+                run["stop_s"] = round(stop["wall_s"] - wall0, 4)
+                after = [d for d in drives if d["wall_s"] >= stop["wall_s"]]
+                run["pose_still"] = (summary["wheels_mm_s"] == [0, 0]
+                                     and all(d["wheels_mm_s"] == [0, 0] for d in after)
+                                     and summary["pose"] == stop["pose"])
+                run["still_for_s"] = round(summary["exit_wall_s"] - stop["wall_s"], 4)
+            run["final_pose"] = summary["pose"]
+            run["drives_after_kill"] = [d for d in drives if d["wall_s"] >= wall0 - 0.2]
+            run["kill_wall_s"] = wall0
+        runs.append(run)
+    return {"runs": runs}
+
+
 def render(report: dict) -> str:
     r = report["results"]
     lines = [
@@ -182,6 +255,18 @@ def render(report: dict) -> str:
         lines.append(f"| {k} | {run['processes']} | {s(run['stop_s'])} | "
                      f"{s(run['processes_gone_s'])} | {s(run['ring_gone_s'])} | "
                      f"{'yes' if run['pose_still'] else 'no'} |")
+    lines += ["", "## kill -9 of `feeler live --robot pty --behaviour explore` (its own "
+              "simulated Create 2, a child of the base process; read from `--robot-log`)", "",
+              "| run | processes | robot drove | zero-speed command | processes gone | "
+              "ring gone | pose still (for) |", "|---:|---:|---|---:|---:|---:|---|"]
+    for k, run in enumerate(r["kill_parent_pty"]["runs"], 1):
+        def s(v):
+            return "never" if v is None else f"{v:.3f} s"
+        still = (f"yes ({run['still_for_s']:.3f} s, until it exited)" if run["pose_still"]
+                 else "no")
+        lines.append(f"| {k} | {run['processes']} | {'yes' if run['drove'] else 'no'} | "
+                     f"{s(run['stop_s'])} | {s(run['processes_gone_s'])} | "
+                     f"{s(run['ring_gone_s'])} | {still} |")
     lines += ["", "Goals met: " + ", ".join(f"{k} {'yes' if v else 'NO'}"
                                             for k, v in r["goals_met"].items()), "",
               "## Machine", ""]
@@ -202,7 +287,8 @@ def main(argv: list[str] | None = None) -> int:
     out = _common.results_dir(args.out, args.quick)
     load_start, t0 = _common.load_average(), time.perf_counter()
     results = {"start_up": start_up(repeats), "watchdog": watchdog(3 if args.quick else 10),
-               "kill_parent": kill_parent(1 if args.quick else 3)}
+               "kill_parent": kill_parent(1 if args.quick else 3),
+               "kill_parent_pty": kill_parent_pty(1 if args.quick else 3)}
     kp = results["kill_parent"]["runs"]
     results["goals_met"] = {
         "start_up": all(t["best_s"] <= GOALS["start_s"] for n, t in results["start_up"].items()
@@ -212,6 +298,11 @@ def main(argv: list[str] | None = None) -> int:
             r["pose_still"] and all(r[k] is not None and r[k] <= GOALS["kill_cleanup_s"]
                                     for k in ("stop_s", "processes_gone_s", "ring_gone_s"))
             for r in kp),
+        "kill_parent_pty": all(
+            r["drove"] and r["pose_still"] and r["simulator_child"]
+            and all(r[k] is not None and r[k] <= GOALS["kill_cleanup_s"]
+                    for k in ("stop_s", "processes_gone_s", "ring_gone_s"))
+            for r in results["kill_parent_pty"]["runs"]),
     }
     report = {
         "command": _common.command(__file__, args_list), "date_utc": _common.utc_now(),

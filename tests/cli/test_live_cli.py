@@ -322,3 +322,66 @@ def test_a_run_on_tcp_with_curve_keys_authenticates_every_part(tmp_path, capsys)
     assert s["classifications"] >= 10 and s["bad_messages"] == 0 and s["status"] == "ok"
     assert main(["live", "--host", "0.0.0.0", "--allow-remote"]) == 2
     assert "CURVE key directory (--keys DIR" in capsys.readouterr().err
+
+
+def _chunk_ends(path) -> list[int]:
+    """The byte offsets where each chunk of an MCAP file ends."""
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader
+
+    ends = []
+    with open(path, "rb") as fh:
+        for record in StreamReader(fh, emit_chunks=True).records:
+            if isinstance(record, Chunk):
+                ends.append(fh.tell())
+    return ends
+
+
+def test_a_recording_cut_short_is_read_up_to_its_last_chunk_with_one_warning(
+        localized_run, tmp_path, capsys):
+    """A live recording cut at several offsets (as a crash or a full disk leaves it): ``dataset
+    info`` and ``classify`` read every sample up to the last complete chunk, say once what
+    was lost, and refuse only a file with no complete chunk."""
+    import numpy as np
+
+    from feeler.models import StationaryNaiveBayes, TrainedModel, save_model
+    from feeler.signals import read_recording
+
+    _, rec = localized_run
+    base = rec.read_bytes()
+    full = read_recording(rec)
+    ends = _chunk_ends(rec)
+    assert len(ends) >= 3  # a chunk a second of a 3 s run
+    rng = np.random.default_rng(0)
+    X = np.concatenate([rng.normal(0, 1, (10, 2, 200)), rng.normal(0, 3, (10, 2, 200))])
+    nb = StationaryNaiveBayes(n_bins=8).fit(X, np.repeat(["vinyl", "rough_carpet"], 10))
+    model = save_model(tmp_path / "nb.skops", TrainedModel(
+        nb, window_s=0.1, rate_hz=2000.0, channels=("wx", "wy"), classes=tuple(nb.classes_)))
+    for cut in (ends[1] + 7, (ends[1] + ends[2]) // 2, ends[2], len(base) - 3):
+        part = tmp_path / f"cut{cut}.mcap"
+        part.write_bytes(base[:cut])
+        info = tmp_path / f"cut{cut}.json"
+        assert main(["dataset", "info", str(part), "--json", str(info)]) == 0
+        err = capsys.readouterr().err
+        assert err.count("feeler: warning:") == 1 and "cut short" in err, err
+        kept = read_recording(part)
+        assert kept.metadata["truncated"] is True
+        if cut <= ends[-1]:  # cut inside the data: lost what follows the last whole chunk
+            last = max(e for e in ends if e <= cut)
+            lost = kept.metadata["lost_bytes"]  # (the chunk's message index follows it)
+            assert 0 <= lost <= cut - last and f"lost: the {lost} bytes after it" in err
+        # every sample up to the last complete chunk, as written
+        np.testing.assert_array_equal(kept.samples, full.samples[:, :kept.n_samples])
+        complete = sum(e <= cut for e in ends)
+        assert 0 < kept.n_samples <= full.n_samples
+        assert (kept.n_samples == full.n_samples) == (complete == len(ends))
+        assert abs(json.loads(info.read_text())["total_s"] - kept.n_samples / 2000) <= 1e-3
+        pred = tmp_path / f"cut{cut}.csv"
+        capsys.readouterr()
+        assert main(["classify", str(model), str(part), "--out", str(pred)]) == 0
+        assert capsys.readouterr().err.count("feeler: warning:") == 1
+        assert len(pred.read_text().splitlines()) == 1 + kept.n_samples // 200
+    short = tmp_path / "nochunk.mcap"
+    short.write_bytes(base[:ends[0] - 5])  # inside the first chunk: nothing to read
+    assert main(["dataset", "info", str(short)]) == 2
+    assert "nochunk.mcap: not a readable MCAP file" in capsys.readouterr().err

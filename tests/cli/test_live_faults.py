@@ -112,7 +112,8 @@ def _reap(proc: subprocess.Popen) -> None:
         proc.wait()
 
 
-def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_path, env, alive):
+def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_path, env, alive,
+                                                                         capsys):
     """The issue's first fault: ``kill -9`` of ``feeler live`` while the robot explores."""
     before = all_rings()
     rec, out = tmp_path / "run.mcap", tmp_path / "s.json"
@@ -148,8 +149,50 @@ def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_pa
             _reap(proc)
     assert not out.exists()  # nobody could write the summary: the parent was killed
     (part,) = tmp_path.glob(".run.mcap.*.part")
+    # the file the crash left reads as it is, up to its last complete chunk, with a warning
+    info = tmp_path / "info.json"
+    assert main(["dataset", "info", str(part), "--json", str(info)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("feeler: warning:") == 1 and "cut short" in err
+    assert json.loads(info.read_text())["total_s"] >= 1.0  # >= 1 s kept
     recording = read_mcap(part.rename(tmp_path / "crashed.mcap"), partial=True)
-    assert recording.metadata["truncated"] and recording.n_samples >= 2000  # >= 1 s kept
+    assert recording.metadata["truncated"] and recording.n_samples >= 2000
+
+
+def test_kill_9_of_the_parent_on_its_own_pty_robot_stops_it_for_good(tmp_path, env, alive):
+    """The goal as the issue words it: ``--behaviour explore --robot pty`` (feeler's own
+    simulated Create 2, a child of the base process), observed through its summary."""
+    before = all_rings()
+    log = tmp_path / "robot.json"
+    proc = _start(["--robot", "pty", "--behaviour", "explore", "--seconds", "60",
+                   "--robot-log", str(log)], env)
+    try:
+        _running(proc)
+        time.sleep(1.0)  # driving
+        kids = descendants(proc.pid)
+        assert any("_sim_main" in Path(f"/proc/{k}/cmdline").read_bytes().decode(errors="replace")
+                   for k in kids)  # the simulator is the run's own
+        wall0 = time.time()
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(10)
+        t0 = time.monotonic()
+        while any(map(alive, kids)) and time.monotonic() - t0 < 5:
+            time.sleep(0.01)
+        gone_s = time.monotonic() - t0
+        left = {p: n for p, n in kids.items() if alive(p)}
+        assert not left and gone_s < 2.0, f"still running after {gone_s:.2f} s: {left}"
+        _until(lambda: all_rings() <= before, 2.0)
+    finally:
+        _reap(proc)
+    summary = json.loads(log.read_text())  # written by the simulator as it exited
+    drives = summary["drives"]
+    assert any(d["wheels_mm_s"] != [0, 0] for d in drives if d["wall_s"] < wall0)  # it drove
+    stop = next(d for d in drives if d["wall_s"] >= wall0 and d["wheels_mm_s"] == [0, 0])
+    assert stop["wall_s"] - wall0 < 2.0
+    # nothing set it moving again, and it did not move from the stop to its exit
+    assert all(d["wheels_mm_s"] == [0, 0] for d in drives if d["wall_s"] >= stop["wall_s"])
+    assert summary["wheels_mm_s"] == [0, 0] and summary["pose"] == stop["pose"]
+    assert summary["exit_wall_s"] >= stop["wall_s"]
 
 
 def _hub_endpoints(env: dict) -> HubEndpoints:

@@ -90,6 +90,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--serial-format", choices=("line", "binary"), default="line",
                    help="serial sources: text lines of numbers or binary frames")
     add_bag_options(p, labels=False)  # file sources that are ROS bags: --topic SOURCE:=NAME
+    p.add_argument("--robot-log", type=Path, default=None, metavar="OUT.json",
+                   help="with --robot pty: the simulated Create 2 writes its JSON summary here "
+                   "when it exits, whatever ended the run (final pose and wheel speeds, the "
+                   "last drive and stop commands it received with their wall-clock times)")
     p.add_argument("--watchdog-s", type=float, default=0.5, metavar="S",
                    help="Create 2 robots: stop the wheels when no drive command came for S "
                    "seconds (default 0.5)")

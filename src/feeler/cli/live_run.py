@@ -176,7 +176,7 @@ class BaseBehaviour:
 
 
 def base_main(kind: str, port: str, endpoints: dict, behaviour: str, seed: int,
-              period_s: float, watchdog_s: float, ctx) -> None:
+              period_s: float, watchdog_s: float, robot_log: str | None, ctx) -> None:
     """Process entry: open the robot, push its odometry to the hub, run the behaviour.
 
     Fail-safe: the driver's watchdog stops the wheels when this loop stalls for
@@ -184,15 +184,18 @@ def base_main(kind: str, port: str, endpoints: dict, behaviour: str, seed: int,
     the hub is unreachable, and whenever this process leaves its loop; a robot that fails
     (its port, its stream) ends the process with the reason reported to the parent.
     """
-    from feeler.robots import Create2Driver, KinematicRobot, SimulatedCreate2Process
+    from feeler.robots import Brake, Create2Driver, KinematicRobot, SimulatedCreate2Process
     from feeler.runtime.hub import HubTimeout
 
-    sim = SimulatedCreate2Process(seed=seed) if kind == "pty" else None
+    sim = SimulatedCreate2Process(seed=seed, record=robot_log) if kind == "pty" else None
     try:
-        robot = (KinematicRobot() if kind == "sim"
-                 else Create2Driver(sim.port if sim else port, watchdog_s=watchdog_s))
-        with robot, HubClient(endpoints) as hub:
-            ctx.on_parent_death(robot.stop)
+        device = (KinematicRobot() if kind == "sim"
+                  else Create2Driver(sim.port if sim else port, watchdog_s=watchdog_s))
+        with device, HubClient(endpoints) as hub:
+            # the parent died: stop the wheels from the lifeline's thread, and for good (a
+            # step of the loop below half done cannot set them moving again)
+            robot = Brake(device)
+            ctx.on_parent_death(robot.engage)
             ctx.send({"robot": kind})
             base = BaseBehaviour(behaviour, np.random.default_rng(seed))
             while not ctx.should_stop():
@@ -392,7 +395,10 @@ def _check_args(args: argparse.Namespace) -> tuple[str | None, str, HubConfig]:
         check_filter_name(args.localize)
     hub_cfg = HubConfig(host=args.host, allow_remote=args.allow_remote,
                         keys=None if args.keys is None else str(args.keys))
-    for out in (args.record, args.json):
+    if args.robot_log is not None and robot_kind != "pty":
+        raise ParameterError("--robot-log is the simulated Create 2's summary: it needs "
+                             f"--robot pty, got --robot {args.robot}")
+    for out in (args.record, args.json, args.robot_log):
         if out is not None:
             check_output_file(out)
     return robot_kind, robot_port, hub_cfg
@@ -436,7 +442,7 @@ def run_live(args: argparse.Namespace, tally: _Tally | None = None) -> dict[str,
             if robot_kind is not None:
                 sup.start_reporting("base", base_main, (
                     robot_kind, robot_port, endpoints, args.behaviour, args.seed, 0.05,
-                    args.watchdog_s))
+                    args.watchdog_s, None if args.robot_log is None else str(args.robot_log)))
                 started()
             if args.localize is not None:
                 sup.start("localizer", localize_main, (args.localize, endpoints, args.seed,

@@ -7,10 +7,11 @@ odometry; :class:`Create2Driver` drives a real Create 2 through ``pyserial``;
 thread or (:class:`SimulatedCreate2Process`) a separate process; :class:`KinematicRobot` is
 a robot without a port, moved in real time by the simulator's kinematics.
 :class:`DriveWatchdog` stops the wheels when drive commands stop coming (the driver's
-``watchdog_s``).
+``watchdog_s``); :class:`Brake` lets another thread stop a robot for good (a dead parent).
 """
 
 from feeler.robots.base import Contacts, Odometry, Robot, compose_motion
+from feeler.robots.brake import Brake
 from feeler.robots.create2 import EncoderOdometry, StreamParser
 from feeler.robots.create2_sim import FaultRates, SimulatedCreate2, SimulatedCreate2Process
 from feeler.robots.kinematic import KinematicRobot
@@ -18,6 +19,7 @@ from feeler.robots.serial_driver import Create2Driver
 from feeler.robots.watchdog import DriveWatchdog
 
 __all__ = [
+    "Brake",
     "Contacts",
     "Create2Driver",
     "DriveWatchdog",

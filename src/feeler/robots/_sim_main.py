@@ -12,6 +12,7 @@ import argparse
 import os
 import signal
 import threading
+import time
 
 import numpy as np
 
@@ -20,12 +21,16 @@ from feeler.robots.create2_sim import FAULT_KINDS, FaultRates, SimulatedCreate2
 
 __all__ = ["main"]
 
+DRIVES_KEPT = 50  # the last drive and stop commands received, in the summary
+
 def main(argv: list[str] | None = None) -> int:
     """Run a simulated Create 2 until SIGINT/SIGTERM or until standard input closes.
 
     The first line written to standard output is the port to open. With ``--record PATH``
-    a JSON summary (final pose, encoder counts, frames sent and their faults) is written on
-    exit.
+    a JSON summary is written on exit: the final pose, encoder counts and wheel speeds, the
+    frames sent and their faults, the wall-clock time of the exit (``exit_wall_s``) and the
+    last :data:`DRIVES_KEPT` drive and stop commands received (``drives``: simulated and
+    wall-clock time, the wheel speeds each left, the pose each found).
     """
     from feeler._files import write_json
 
@@ -70,6 +75,11 @@ def main(argv: list[str] | None = None) -> int:
             "faults": {k: sum(f.fault == k for f in frames) for k in FAULT_KINDS},
             "frames": [{"time_s": f.time_s, "values": {str(i): v for i, v in f.values.items()},
                         "fault": f.fault} for f in frames],
+            "wheels_mm_s": list(robot.wheels_mm_s),
+            "exit_wall_s": time.time(),
+            "drives": [{"time_s": d.time_s, "wall_s": d.wall_s,
+                        "wheels_mm_s": list(d.wheels_mm_s), "pose": list(d.pose)}
+                       for d in robot.drives()[-DRIVES_KEPT:]],
         }
     if args.record:
         write_json(summary, args.record)

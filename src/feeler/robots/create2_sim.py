@@ -42,7 +42,7 @@ from feeler.robots import create2 as oi
 from feeler.sim.kinematics import diff_drive_step_scalar
 
 __all__ = [
-    "FAULT_KINDS", "FaultRates", "SentFrame", "SimulatedCreate2", "SimulatedCreate2Process",
+    "FAULT_KINDS", "DriveRecord", "FaultRates", "SentFrame", "SimulatedCreate2", "SimulatedCreate2Process",
     "corrupt",
 ]
 
@@ -105,6 +105,29 @@ class SentFrame:
     values: dict[int, int]
     wire: bytes
     fault: str | None = None
+
+
+@dataclass(frozen=True)
+class DriveRecord:
+    """One drive or stop command the simulated robot received.
+
+    Attributes
+    ----------
+    time_s : float
+        Simulated time of its arrival, s.
+    wall_s : float
+        Wall-clock time of its arrival (``time.time()``), s: what another process can
+        compare with its own clock.
+    wheels_mm_s : tuple of int
+        Left and right wheel speeds after it, mm/s (``(0, 0)``: standing still).
+    pose : tuple of float
+        The body's pose ``(x_m, y_m, theta_rad)`` when it arrived.
+    """
+
+    time_s: float
+    wall_s: float
+    wheels_mm_s: tuple[int, int]
+    pose: tuple[float, float, float]
 
 
 def corrupt(frame: bytes, kind: str, rng: np.random.Generator) -> bytes:
@@ -185,6 +208,7 @@ class SimulatedCreate2:
         self._commands: collections.deque[tuple[float, bytes]] = collections.deque(
             maxlen=max_records
         )
+        self._drives: collections.deque[DriveRecord] = collections.deque(maxlen=max_records)
         self._inbox = bytearray()
         self.time_s = 0.0
         self.ticks = 0
@@ -224,6 +248,18 @@ class SimulatedCreate2:
         """``(time_s, command bytes)`` of every complete command received, oldest first."""
         with self._lock:
             return list(self._commands)
+
+    @property
+    def wheels_mm_s(self) -> tuple[int, int]:
+        """Left and right wheel speeds now, mm/s (the last drive command, clipped)."""
+        with self._lock:
+            return (self._wheels_mm_s[0], self._wheels_mm_s[1])
+
+    def drives(self) -> list[DriveRecord]:
+        """Every drive or stop command received (up to ``max_records``), oldest first: when
+        (simulated and wall clock), the wheel speeds it left and the pose it found."""
+        with self._lock:
+            return list(self._drives)
 
     # ------------------------------------------------------------------ control
 
@@ -339,6 +375,9 @@ class SimulatedCreate2:
                     self._stream_ids, self._paused = ids, False
             elif op == oi.Opcode.PAUSE_RESUME_STREAM:
                 self._paused = cmd[1] == 0
+            if op in (oi.Opcode.DRIVE_DIRECT, oi.Opcode.DRIVE, oi.Opcode.STOP, 7):
+                self._drives.append(DriveRecord(self.time_s, time.time(),
+                                                tuple(self._wheels_mm_s), self._pose))
         if reply:
             self._write(reply)
 

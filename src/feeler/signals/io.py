@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import re
 import stat
 import warnings
 import zipfile
@@ -515,6 +516,11 @@ def read_recording(
     """Read one recording, choosing the reader by the file suffix (.wav, .csv, .npz, .mcap,
     .bag, .db3) or, for a folder, by its ``metadata.yaml`` (a ROS 2 bag).
 
+    A feeler MCAP recording cut short (its writer was killed: no summary or footer; the
+    ``.<name>.mcap.*.part`` file ``feeler live --record`` leaves, or a ``.mcap``) is read up
+    to its last complete chunk with one :class:`~feeler.errors.DataWarning` saying what was
+    lost (:func:`feeler.signals.mcap.read_mcap` with ``partial=True``).
+
     Parameters
     ----------
     channels : sequence of str, optional
@@ -541,6 +547,9 @@ def read_recording(
     """
     p = Path(path)
     suffix = p.suffix.lower()
+    part = _RECORDER_PART.match(p.name)
+    if part is not None:  # a live recording whose writer was killed
+        suffix, run_id = ".mcap", run_id or Path(part["name"]).stem
     bag = _is_bag(p, suffix, topics, resample_hz, labels_topic)
     if not bag and labels_topic is not None:
         raise DataError(f"{p}: a labels topic (--labels-topic) applies to ROS bags; this is "
@@ -570,11 +579,15 @@ def read_recording(
     elif suffix == ".npz":
         rec = read_npz(p, label=label, run_id=run_id)
     elif suffix == ".mcap":
-        rec = attach_sidecar(read_mcap(p, run_id=run_id), p, label)
+        rec = attach_sidecar(read_mcap(p, run_id=run_id, partial=True), p, label)
     else:
         kinds = (*SUFFIXES, "a ROS 2 bag folder")
         raise DataError(f"{p}: unknown recording format {suffix!r}; expected one of {kinds}")
     return rec.select(channels)
+
+
+#: The temporary file of :class:`feeler.runtime.record.McapRecorder`, ``.<name>.mcap.*.part``.
+_RECORDER_PART = re.compile(r"^\.(?P<name>.+\.mcap)\.[^.]+\.part$", re.IGNORECASE)
 
 
 def _is_bag(p: Path, suffix: str, topics: Sequence[str] | None, resample_hz: float | None,

@@ -27,13 +27,14 @@ import json
 import logging
 import os
 import struct
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from feeler.errors import DataError
+from feeler.errors import DataError, DataWarning
 from feeler.signals.recording import Recording
 
 __all__ = ["MAX_CHUNK_BYTES", "check_mcap", "iter_mcap", "mcap_kind", "read_mcap"]
@@ -54,8 +55,10 @@ def iter_mcap(path: str | os.PathLike, *, partial: bool = False,
 
     With ``partial``, a file cut short (its writer was killed before closing it: the tail
     ends inside a record, or before ``DataEnd``) yields everything up to its last complete
-    record, every chunk of it CRC-checked, logs a warning and appends the reason to ``cut``
-    (if given) instead of raising; a file with no complete chunk is still refused.
+    record, every chunk of it CRC-checked, instead of raising; a file with no complete chunk
+    is still refused. What was cut is appended to ``cut`` (if given; the caller reports it),
+    else logged as a warning: ``{"chunks": complete chunks read, "kept_bytes": where the last
+    complete record ends, "lost_bytes": the bytes after it}``.
 
     Raises
     ------
@@ -72,6 +75,8 @@ def iter_mcap(path: str | os.PathLike, *, partial: bool = False,
     ended = False
     crcs = 0  # CRC fields that were not 0 (a writer may keep none)
     chunks = 0
+    kept = 0  # where the last complete record ends
+    size = 0
     try:
         size = p.stat().st_size
         with open(p, "rb") as fh:
@@ -87,10 +92,12 @@ def iter_mcap(path: str | os.PathLike, *, partial: bool = False,
                     crcs += record.uncompressed_crc != 0
                     yield from breakup_chunk(record, validate_crc=True)
                     chunks += 1
+                    kept = fh.tell()
                     continue
                 if isinstance(record, DataEnd):
                     ended = True
                     crcs += record.data_section_crc != 0
+                kept = fh.tell()
                 yield record
     except DataError:
         raise
@@ -98,15 +105,19 @@ def iter_mcap(path: str | os.PathLike, *, partial: bool = False,
         if not (partial and chunks):
             raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: "
                             f"{exc})") from None
+        ended = False  # cut short, if only in its summary: reported as such
     except Exception as exc:  # the reader boundary: a damaged file fails in many ways
         raise DataError(f"{p}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
     if not ended:
         if not (partial and chunks):
             raise DataError(f"{p}: the MCAP file ends before its data section does (truncated)")
-        logger.warning("%s: cut short (its writer did not close it): read up to its last "
-                       "complete chunk (%d)", p, chunks)
+        what = {"chunks": chunks, "kept_bytes": kept, "lost_bytes": size - kept}
         if cut is not None:
-            cut.append(chunks)
+            cut.append(what)
+        else:
+            logger.warning("%s: cut short (its writer did not close it): read up to its last "
+                           "complete chunk (%d); %d bytes after it and the summary are lost",
+                           p, chunks, size - kept)
         return
     if not crcs:
         logger.warning("%s: the MCAP file carries no CRC (its writer kept none); damage to "
@@ -134,7 +145,10 @@ def mcap_kind(path: str | os.PathLike) -> str | None:
     try:
         size = os.path.getsize(path)
         with open(path, "rb") as fh:
-            summary = make_reader(fh).get_summary()
+            try:
+                summary = make_reader(fh).get_summary()
+            except Exception:  # no footer (a file cut short): its records decide
+                summary = None
             if summary is not None:
                 encodings = {c.message_encoding for c in summary.channels.values()}
             else:
@@ -195,8 +209,12 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
         Default: the file's stem.
     partial : bool, default=False
         Read a recording whose writer was killed (the ``.<name>.*.part`` file
-        :class:`~feeler.runtime.record.McapRecorder` leaves) up to its last complete chunk;
-        ``metadata["truncated"]`` is then True. Without it such a file is refused.
+        :class:`~feeler.runtime.record.McapRecorder` leaves) up to its last complete chunk,
+        with one :class:`~feeler.errors.DataWarning` saying what was lost (the bytes after
+        that chunk: the messages of the chunk being written, at most the recorder's last
+        ``flush_s`` — 1 s — of a live run; and the summary: the chunk index and statistics,
+        which no sample depends on); ``metadata["truncated"]`` is then True and
+        ``metadata["lost_bytes"]`` the bytes not read. Without it such a file is refused.
 
     Returns
     -------
@@ -244,6 +262,15 @@ def read_mcap(path: str | os.PathLike, *, topic: str = "/samples", label: str | 
         pos += x.shape[1]
     x = np.concatenate([b for _, b in blocks], axis=1)
     kw = {"label": label} if label is not None else {}
+    extra = {}
+    if cut:
+        extra = {"truncated": True, "lost_bytes": cut[0]["lost_bytes"]}
+        warnings.warn(
+            f"{p}: cut short (its writer did not finish it: killed, or out of disk space); "
+            f"read {x.shape[1] / rate:.3f} s of {topic} ({x.shape[1]} samples) up to its last "
+            f"complete chunk; lost: the {cut[0]['lost_bytes']} bytes after it (the messages "
+            "of the chunk being written, at most the last second of a feeler live recording) "
+            "and the summary (chunk index and statistics)", DataWarning, stacklevel=2)
     return Recording(x, rate, channels=channels, source=str(p), run_id=run_id or p.stem,
                      metadata={**info, "format": "mcap", "first_sample": blocks[0][0],
-                               **({"truncated": True} if cut else {})}, **kw)
+                               **extra}, **kw)
