@@ -146,9 +146,10 @@ def _half_then_interrupt(real, after: int):
 
 
 def test_interrupted_convert_leaves_nothing(tmp_path, monkeypatch, capsys):
-    from feeler.cli import data
+    import feeler.signals
 
-    monkeypatch.setattr(data, "write_npz", _half_then_interrupt(data.write_npz, after=3))
+    monkeypatch.setattr(feeler.signals, "write_npz",
+                        _half_then_interrupt(feeler.signals.write_npz, after=3))
     out = tmp_path / "npz"
     assert main(["dataset", "convert", MINI, "--out", str(out)]) == 130
     assert capsys.readouterr().err == "feeler: interrupted\n"
@@ -156,23 +157,25 @@ def test_interrupted_convert_leaves_nothing(tmp_path, monkeypatch, capsys):
 
 
 def test_interrupted_convert_into_an_existing_folder_keeps_its_files(tmp_path, monkeypatch):
-    from feeler.cli import data
+    import feeler.signals
 
     out = tmp_path / "npz"
     assert main(["dataset", "convert", MINI, "--channels", "az", "--out", str(out)]) == 0
     before = {p: p.read_bytes() for p in out.rglob("*.npz")}
-    monkeypatch.setattr(data, "write_npz", _half_then_interrupt(data.write_npz, after=3))
+    monkeypatch.setattr(feeler.signals, "write_npz",
+                        _half_then_interrupt(feeler.signals.write_npz, after=3))
     assert main(["dataset", "convert", MINI, "--out", str(out)]) == 130
     assert {p: p.read_bytes() for p in out.rglob("*.npz")} == before
     assert os.listdir(tmp_path) == ["npz"]
 
 
 def test_interrupted_model_save_keeps_the_old_model(tmp_path, monkeypatch, model_and_wav):
-    from feeler.cli import learn
+    import feeler.models
 
     model = tmp_path / "m.skops"
     model.write_bytes(model_and_wav[0].read_bytes())
-    monkeypatch.setattr(learn, "save_model", _half_then_interrupt(learn.save_model, after=0))
+    monkeypatch.setattr(feeler.models, "save_model",
+                        _half_then_interrupt(feeler.models.save_model, after=0))
     argv = ["train", "--data", MINI, "--channels", "az", "--window-s", "1.7", "--out", str(model)]
     assert main(argv) == 130
     assert model.read_bytes() == model_and_wav[0].read_bytes()
@@ -222,7 +225,8 @@ class Interrupt:  # Ctrl-C while scikit-learn is being imported
 import feeler.cli
 assert "numpy" not in sys.modules, "importing feeler.cli must stay light"
 sys.meta_path.insert(0, Interrupt())
-sys.exit(feeler.cli.main(["evaluate", "--help"]))
+# (its parser imports no scikit-learn: the command does, before it reads its data)
+sys.exit(feeler.cli.main(["evaluate", "--data", "any", "--window-s", "1"]))
 """
 
 
