@@ -209,3 +209,60 @@ def test_the_shipped_layout_is_current_and_names_feelers_topics():
     assert all(p["value"].startswith("/texture/probabilities.") for p in plot["paths"])
     ids = json.dumps(doc["layout"])
     assert all(k in ids for k in panels)  # every configured panel is in the layout tree
+
+
+def test_the_covariance_ellipse_has_the_gaussians_axes_and_angle():
+    rot = np.array([[math.cos(0.5), -math.sin(0.5)], [math.sin(0.5), math.cos(0.5)]])
+    cov = rot @ np.diag([0.09, 0.01]) @ rot.T
+    a, b, angle = fm.covariance_ellipse(cov, level=0.95)
+    k = -2 * math.log(0.05)  # chi-squared, 2 degrees of freedom
+    assert a == pytest.approx(math.sqrt(k * 0.09)) and b == pytest.approx(math.sqrt(k * 0.01))
+    assert math.cos(2 * (angle - 0.5)) == pytest.approx(1.0)  # the major axis (either way)
+
+
+def test_gaussians_decode_as_ellipses_arrows_and_weights(decode):
+    cov = np.diag([0.04, 0.01, 0.0025])
+    scene = decode("foxglove.SceneUpdate", fm.gaussians_scene(
+        7, [(0.25, [1.0, 2.0, 0.3], cov), (0.75, [0.5, 0.5, -1.0], cov)]).encode())
+    assert [e.id for e in scene.entities] == ["gaussian-0", "gaussian-1"]  # heaviest first
+    heavy = scene.entities[0]
+    (sphere,) = heavy.spheres
+    k = -2 * math.log(0.05)
+    assert sphere.pose.position.x == pytest.approx(0.5) and sphere.pose.position.y == 0.5
+    assert sphere.size.x == pytest.approx(2 * math.sqrt(k * 0.04), rel=1e-6)
+    assert sphere.size.y == pytest.approx(2 * math.sqrt(k * 0.01), rel=1e-6)
+    (arrow,) = heavy.arrows
+    q = arrow.pose.orientation
+    assert 2 * math.atan2(q.z, q.w) == pytest.approx(-1.0)
+    assert heavy.texts[0].text == "w 0.75, σθ 2.9°"
+    assert heavy.spheres[0].color.a > scene.entities[1].spheres[0].color.a
+    assert len(scene.deletions) == 1  # the previous step's hypotheses are replaced
+
+
+@pytest.mark.parametrize("flt", ["ekf", "multi", "odometry"])
+def test_sim_localize_record_shows_the_gaussian_belief(tmp_path, flt, decode):
+    """The EKF, multi-hypothesis and odometry filters: their beliefs, not only their pose."""
+    out, rec = tmp_path / "loc.json", tmp_path / "run.mcap"
+    assert main([*SMALL_LOC, "--filter", flt, "--json", str(out), "--record", str(rec)]) == 0
+    msgs = mcap_messages(rec)
+    beliefs = {m.log_time: decode(s.name, m.data).pose
+               for s, c, m in msgs if c.topic == "/pose/belief"}
+    scenes = [(m.log_time, s.name, decode(s.name, m.data)) for s, c, m in msgs
+              if c.topic == "/belief/gaussians"]
+    assert len(scenes) >= 5
+    n_hyps = set()
+    for t, schema, scene in scenes:
+        assert schema == "foxglove.SceneUpdate"
+        weights = [float(e.texts[0].text.split(",")[0].removeprefix("w ")) for e in scene.entities]
+        assert sum(weights) == pytest.approx(1.0, abs=0.01 * len(weights))
+        assert weights == sorted(weights, reverse=True)
+        n_hyps.add(len(scene.entities))
+        for e in scene.entities:
+            assert e.spheres[0].size.x >= e.spheres[0].size.y > 0  # a real ellipse
+        if flt != "multi":  # one Gaussian: centred on the estimate the filter published
+            (e,) = scene.entities
+            assert e.spheres[0].pose.position.x == pytest.approx(beliefs[t].position.x)
+            assert e.spheres[0].pose.position.y == pytest.approx(beliefs[t].position.y)
+    if flt == "odometry":  # dead reckoning only grows its uncertainty
+        sizes = [s.entities[0].spheres[0].size.x for _, _, s in scenes]
+        assert sizes[-1] > sizes[0]

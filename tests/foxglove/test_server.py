@@ -21,7 +21,12 @@ import numpy as np
 import pytest
 
 from feeler.foxglove import TOPICS, ServerSink, publish_belief, publish_event, publish_poses
-from feeler.foxglove.publish import publish_probabilities, publish_scene, publish_whiskers
+from feeler.foxglove.publish import (
+    publish_gaussians,
+    publish_probabilities,
+    publish_scene,
+    publish_whiskers,
+)
 from feeler.world import make_arena
 
 PROTOCOL = "foxglove.sdk.v1"  # the SDK server's subprotocol (formerly foxglove.websocket.v1)
@@ -119,6 +124,10 @@ def test_the_server_advertises_every_topic_and_sends_each_schema(decode):
         class tables:
             cell_m, origin_xy_m = 0.5, (0.0, 0.0)
 
+    class Hypotheses:
+        hypotheses_ = ((np.log(0.25), np.array([1.0, 1.0, 0.0]), np.diag([0.01, 0.04, 0.1])),
+                       (np.log(0.75), np.array([2.0, 1.0, 1.0]), np.diag([0.04, 0.01, 0.1])))
+
     with ServerSink(0) as server:
         port = server.port
         assert port > 0 and server.host == "127.0.0.1"
@@ -131,6 +140,7 @@ def test_the_server_advertises_every_topic_and_sends_each_schema(decode):
                                                                        np.nan])
             publish_belief(server, t, Particles())
             publish_belief(server, t, Grid())
+            publish_gaussians(server, t, Hypotheses())
             publish_probabilities(server, t, ["vinyl", "rough"], [0.0, -1.0])
             publish_event(server, t, "hello")
 
@@ -149,6 +159,8 @@ def test_the_server_advertises_every_topic_and_sends_each_schema(decode):
     assert {t.child_frame_id for t in decoded["/tf"].transforms} == {"robot", "belief"}
     assert len(np.frombuffer(decoded["/belief/particles"].data, "<f4")) == 10
     assert decoded["/belief/grid"].column_count == 4
+    heavy = decoded["/belief/gaussians"].entities[0]
+    assert heavy.texts[0].text.startswith("w 0.75") and heavy.spheres[0].pose.position.x == 2.0
     assert decoded["/texture/probabilities"]["label"] == "vinyl"
     assert decoded["/log"].message == "hello"
     assert any(e.id == "terrain/vinyl" for e in decoded["/scene"].entities)

@@ -10,6 +10,7 @@ An output stage, like :mod:`feeler.viz`: only the command line imports it. The l
 from feeler.foxglove.publish import (
     publish_belief,
     publish_event,
+    publish_gaussians,
     publish_poses,
     publish_probabilities,
     publish_scene,
@@ -25,6 +26,7 @@ __all__ = [
     "Tee",
     "publish_belief",
     "publish_event",
+    "publish_gaussians",
     "publish_poses",
     "publish_probabilities",
     "publish_scene",

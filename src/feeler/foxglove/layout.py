@@ -30,6 +30,7 @@ def layout():
         "/belief/particles": fl.BaseRendererPointCloudTopicSettings(
             visible=True, point_size=3.0, color_mode="colormap", color_field="weight",
             color_map="turbo"),
+        "/belief/gaussians": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
         "/belief/grid": fl.BaseRendererGridTopicSettings(
             visible=True, color_mode="gradient", color_field="probability",
             gradient=("#00000000", "#ff7f0eff"), frame_locked=False),

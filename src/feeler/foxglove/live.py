@@ -8,7 +8,8 @@ Foxglove WebSocket server:
 
 - ``/result`` → ``/texture/probabilities`` (the class log-likelihoods as probabilities) and
   the label on the floor whisker;
-- ``/pose`` → the ``belief`` frame (``/tf``, ``/pose/belief``) and the whiskers drawn on it;
+- ``/pose`` → the ``belief`` frame (``/tf``, ``/pose/belief``), its covariance ellipse
+  (``/belief/gaussians``) and the whiskers drawn on it;
 - ``/contact`` → the object whiskers' contacts;
 - ``/event`` → ``/log``;
 - the arena (with ``--localize``) on ``/scene``, again every :data:`SCENE_EVERY_S` so that a
@@ -27,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from feeler.foxglove import messages as fm
 from feeler.foxglove.publish import (
     publish_event,
     publish_poses,
@@ -93,6 +95,10 @@ class LiveOutput:
             if mean.shape != (3,):
                 raise ValueError(f"pose mean of shape {mean.shape}")
             publish_poses(self.sink, t_ns, belief=mean)
+            cov = np.asarray(data.get("cov", ()), dtype=float)
+            if cov.shape == (3, 3) and np.isfinite(cov).all() and np.isfinite(mean).all():
+                self.sink.log("/belief/gaussians", fm.gaussians_scene(t_ns, [(1.0, mean, cov)]),
+                              t_ns)
             self._frame = "belief"
             self._whiskers(t_ns)
         elif topic == "/contact":

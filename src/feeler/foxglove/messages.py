@@ -19,7 +19,9 @@ __all__ = [
     "belief_cloud",
     "belief_grid",
     "colour",
+    "covariance_ellipse",
     "frame_transforms",
+    "gaussians_scene",
     "log",
     "pose_in_frame",
     "sensors_scene",
@@ -245,6 +247,61 @@ def belief_cloud(t_ns: int, particles: np.ndarray, weights: np.ndarray | None = 
               for i, n in enumerate(("x", "y", "z", "theta", "weight"))]
     return m.PointCloud(timestamp=timestamp(t_ns), frame_id=WORLD, pose=_pose(),
                         point_stride=20, fields=fields, data=data.tobytes())
+
+
+def covariance_ellipse(cov_xy: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
+    """The ``level`` confidence ellipse of a 2-D Gaussian position: semi-axes ``(a_m, b_m)``,
+    ``a >= b``, and the angle of the major axis, rad.
+
+    ``a = sqrt(k λ1)``, ``b = sqrt(k λ2)`` for the eigenvalues ``λ1 >= λ2`` of ``cov_xy``
+    (2, 2) and ``k = -2 ln(1 - level)``, the chi-squared quantile of two degrees of freedom
+    (5.99 at 95 %).
+
+    >>> a, b, angle = covariance_ellipse(np.diag([0.04, 0.01]), level=1 - math.exp(-0.5))
+    >>> round(a, 6), round(b, 6), round(angle, 6)  # one standard deviation along each axis
+    (0.2, 0.1, 0.0)
+    """
+    c = np.asarray(cov_xy, dtype=float)[:2, :2]
+    c = 0.5 * (c + c.T)
+    vals, vecs = np.linalg.eigh(c)  # ascending
+    k = -2.0 * math.log1p(-float(level))
+    a, b = (math.sqrt(k * max(float(v), 0.0)) for v in vals[::-1])
+    major = vecs[:, 1]
+    return a, b, (math.atan2(float(major[1]), float(major[0])) if a > b else 0.0)
+
+
+def gaussians_scene(t_ns: int, gaussians: Sequence[tuple[float, Sequence[float], np.ndarray]],
+                    *, level: float = 0.95, colour_rgb: Sequence[float] = (0.12, 0.47, 0.71)):
+    """A Gaussian belief over poses as a ``foxglove.SceneUpdate`` in ``world``: for each
+    ``(weight, mean [x_m, y_m, theta_rad], cov (3, 3))`` its position's ``level`` confidence
+    ellipse (a flat ellipsoid, as opaque as its weight is large), an arrow at its mean
+    heading and a label ``w 0.42, σθ 3.1°`` (a Kalman filter: one Gaussian of weight 1; a
+    multi-hypothesis filter: each hypothesis). Entity ids ``gaussian-<k>``, heaviest first."""
+    m = _m()
+    ts = timestamp(t_ns)
+    order = sorted(range(len(gaussians)), key=lambda k: -float(gaussians[k][0]))
+    entities = []
+    for rank, k in enumerate(order):
+        w, mean, cov = gaussians[k]
+        x, y, th = (float(v) for v in mean[:3])
+        P = np.asarray(cov, dtype=float)
+        a, b, angle = covariance_ellipse(P[:2, :2], level)
+        sigma_th = math.degrees(math.sqrt(max(float(P[2, 2]), 0.0)))
+        alpha = 0.15 + 0.6 * min(max(float(w), 0.0), 1.0)
+        entities.append(m.SceneEntity(
+            timestamp=ts, frame_id=WORLD, id=f"gaussian-{rank}", frame_locked=False,
+            spheres=[m.SpherePrimitive(pose=_pose(x, y, angle, 0.02),
+                                       size=m.Vector3(x=2 * a, y=2 * b, z=0.005),
+                                       color=colour(colour_rgb, alpha))],
+            arrows=[m.ArrowPrimitive(pose=_pose(x, y, th, 0.03), shaft_length=0.12,
+                                     shaft_diameter=0.015, head_length=0.05,
+                                     head_diameter=0.04, color=colour(colour_rgb, 1.0))],
+            texts=[m.TextPrimitive(pose=_pose(x, y, 0.0, 0.15), billboard=True,
+                                   font_size=11.0, scale_invariant=True,
+                                   color=colour((1, 1, 1)),
+                                   text=f"w {float(w):.2f}, σθ {sigma_th:.1f}°")]))
+    return m.SceneUpdate(deletions=[m.SceneEntityDeletion(
+        timestamp=ts, type=m.SceneEntityDeletionType.All)], entities=entities)
 
 
 def belief_grid(t_ns: int, probability: np.ndarray, cell_m: float, origin_xy: Sequence[float]):

@@ -16,8 +16,9 @@ import numpy as np
 from feeler.foxglove import messages as fm
 from feeler.foxglove.sink import FoxgloveSink
 
-__all__ = ["fovea_cloud", "publish_belief", "publish_event", "publish_fovea", "publish_poses",
-           "publish_probabilities", "publish_scene", "publish_whiskers", "softmax"]
+__all__ = ["filter_gaussians", "fovea_cloud", "publish_belief", "publish_event",
+           "publish_fovea", "publish_gaussians", "publish_poses", "publish_probabilities",
+           "publish_scene", "publish_whiskers", "softmax"]
 
 
 def publish_scene(sink: FoxgloveSink, world: Any, t_ns: int = 0) -> None:
@@ -73,6 +74,33 @@ def publish_belief(sink: FoxgloveSink, t_ns: int, filt: Any) -> bool:
                                                 tables.cell_m, tables.origin_xy_m), t_ns)
         return True
     return False
+
+
+def filter_gaussians(filt: Any) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """A filter's belief as weighted Gaussians ``(weight, mean (3,), cov (3, 3))``: each
+    hypothesis of a multi-hypothesis filter (``hypotheses_``: log weights, normalised here),
+    else its estimate (the Kalman and odometry filters' own Gaussian; the moments of a
+    particle, grid or foveal belief) with weight 1."""
+    hyps = getattr(filt, "hypotheses_", None)
+    if hyps:
+        lw = np.array([float(h[0]) for h in hyps])
+        w = np.exp(lw - lw.max())
+        w = w / w.sum()
+        return [(float(wk), np.asarray(h[1], float), np.asarray(h[2], float))
+                for wk, h in zip(w, hyps, strict=True)]
+    mean, cov = filt.estimate()
+    return [(1.0, np.asarray(mean, float), np.asarray(cov, float))]
+
+
+def publish_gaussians(sink: FoxgloveSink, t_ns: int, filt: Any) -> int:
+    """A filter's Gaussian belief on ``/belief/gaussians`` (:func:`filter_gaussians`): each
+    position's 95 % ellipse, mean heading and weight. Returns how many Gaussians (0: none
+    with a finite mean and covariance, nothing published)."""
+    gs = [g for g in filter_gaussians(filt)
+          if np.isfinite(g[1]).all() and np.isfinite(g[2]).all()]
+    if gs:
+        sink.log("/belief/gaussians", fm.gaussians_scene(t_ns, gs), t_ns)
+    return len(gs)
 
 
 def fovea_cloud(prior_mean: Sequence[float], us: np.ndarray, vs: np.ndarray,

@@ -92,8 +92,10 @@ class LocalizationShow:
                          floor_textures=floor, terrain=self.arena.world.terrain)
         if len(ll) and np.isfinite(ll[0]).all():
             pub.publish_probabilities(self.sink, t_ns, obs.textures, ll[0])
-        if k % BELIEF_EVERY == 0 and not pub.publish_belief(self.sink, t_ns, filt):
-            self._fovea(k, t_ns, episode, filt)
+        if k % BELIEF_EVERY == 0:
+            if not pub.publish_belief(self.sink, t_ns, filt):
+                self._fovea(k, t_ns, episode, filt)
+            pub.publish_gaussians(self.sink, t_ns, filt)
         self._prev = (mean, cov)
         whisking = bool(episode.whisking[k])
         if whisking and not self._whisking:

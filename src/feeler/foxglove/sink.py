@@ -17,6 +17,10 @@ topic                      schema                        what
                                                          sensors on or off the track
 ``/belief/particles``      ``foxglove.PointCloud``       a particle filter's particles
 ``/belief/grid``           ``foxglove.Grid``             a grid filter's belief over position
+``/belief/gaussians``      ``foxglove.SceneUpdate``      the belief as Gaussians: each
+                                                         hypothesis (multi) or the estimate
+                                                         (EKF, odometry, the others' moments)
+                                                         as a 95 % ellipse, heading, weight
 ``/texture/probabilities`` JSON ``feeler.Probabilities`` per-window class probabilities
 ``/log``                   ``foxglove.Log``              events (whisks, turn-ins, stops, ...)
 ========================== ============================= ======================================
@@ -50,6 +54,7 @@ TOPICS: dict[str, str] = {
     "/whiskers": "SceneUpdate",
     "/belief/particles": "PointCloud",
     "/belief/grid": "Grid",
+    "/belief/gaussians": "SceneUpdate",
     "/texture/probabilities": "json",
     "/log": "Log",
 }
