@@ -112,6 +112,18 @@ def _reap(proc: subprocess.Popen) -> None:
         proc.wait()
 
 
+def _kill_parent(proc: subprocess.Popen, kids: dict, alive) -> None:
+    """SIGKILL ``feeler live`` and require every process of its tree gone within 2 s."""
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(10)
+    t0 = time.monotonic()
+    while any(map(alive, kids)) and time.monotonic() - t0 < 5:
+        time.sleep(0.01)
+    gone_s = time.monotonic() - t0
+    left = {p: n for p, n in kids.items() if alive(p)}
+    assert not left and gone_s < 2.0, f"still running after {gone_s:.2f} s: {left}"
+
+
 def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_path, env, alive,
                                                                          capsys):
     """The issue's first fault: ``kill -9`` of ``feeler live`` while the robot explores."""
@@ -130,14 +142,7 @@ def test_kill_9_of_the_parent_stops_every_process_the_ring_and_the_wheels(tmp_pa
                          if int(r.split("_")[2]) in kids}  # the run's own
             assert len(new_rings) == 1
             time.sleep(1.5)  # a chunk or more recorded
-            os.kill(proc.pid, signal.SIGKILL)
-            proc.wait(10)
-            t0 = time.monotonic()
-            while any(map(alive, kids)) and time.monotonic() - t0 < 5:
-                time.sleep(0.01)
-            gone_s = time.monotonic() - t0
-            left = {p: n for p, n in kids.items() if alive(p)}
-            assert not left and gone_s < 2.0, f"still running after {gone_s:.2f} s: {left}"
+            _kill_parent(proc, kids, alive)
             _until(lambda: not (all_rings() & new_rings), 2.0)
             # the base's last words reached the robot: zero wheel speeds, and it stands still
             assert sim.commands()[-1][1] in (STOP, bytes([173]), bytes([150, 0]))
@@ -173,14 +178,7 @@ def test_kill_9_of_the_parent_on_its_own_pty_robot_stops_it_for_good(tmp_path, e
         assert any("_sim_main" in Path(f"/proc/{k}/cmdline").read_bytes().decode(errors="replace")
                    for k in kids)  # the simulator is the run's own
         wall0 = time.time()
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait(10)
-        t0 = time.monotonic()
-        while any(map(alive, kids)) and time.monotonic() - t0 < 5:
-            time.sleep(0.01)
-        gone_s = time.monotonic() - t0
-        left = {p: n for p, n in kids.items() if alive(p)}
-        assert not left and gone_s < 2.0, f"still running after {gone_s:.2f} s: {left}"
+        _kill_parent(proc, kids, alive)
         _until(lambda: all_rings() <= before, 2.0)
     finally:
         _reap(proc)
