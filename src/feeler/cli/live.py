@@ -40,7 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "windows at 2 kHz).",
         outputs="  JSON: " + ", ".join(SUMMARY_KEYS) + "\n  --record: MCAP with /samples, "
         "/result, /odometry, /pose, /contact, /source, /event\n  and the Foxglove topics "
-        "(/scene, /tf, /pose/belief, /whiskers, /texture/probabilities, /log)",
+        "(/scene, /tf, /pose/belief, /belief/gaussians, /whiskers,\n  /texture/probabilities, "
+        "/log)",
         examples=["live --source synthetic --robot pty --seconds 10 --json s.json",
                   "live --robot pty --behaviour explore --localize particle --record run.mcap"
                   " && feeler dataset info run.mcap"],
