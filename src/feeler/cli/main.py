@@ -3,8 +3,11 @@
 Only the standard library is imported when this module loads, and :func:`main` imports only
 the module of the command it runs (:data:`COMMANDS`): ``feeler --version`` and ``feeler
 --help`` import none (the list of commands and their summaries is in :data:`COMMANDS`), and a
-command's module, with numpy, scikit-learn, matplotlib, is imported inside :func:`main`, where
-Ctrl-C ends the command with one line instead of a traceback.
+command's module is imported inside :func:`main`, where Ctrl-C ends the command with one line
+instead of a traceback. A command's module builds its parser from the standard library and
+:mod:`feeler.cli.names` alone (``feeler COMMAND --help`` imports no numpy, scikit-learn, scipy
+or numba; ``tests/cli/test_help.py`` checks it); what the command computes with is imported
+when it runs.
 
 Every error ends the same way: one line ``feeler: error: …`` on stderr and exit status 2 —
 bad options (argparse), bad input (:class:`~feeler.errors.FeelerError`) and files that cannot
