@@ -40,7 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "windows at 2 kHz).",
         outputs="  JSON: " + ", ".join(SUMMARY_KEYS) + "\n  --record: MCAP with /samples, "
         "/result, /odometry, /pose, /contact, /source, /event\n  and the Foxglove topics "
-        "(/scene, /tf, /pose/belief, /whiskers, /texture/probabilities, /log)",
+        "(/scene, /tf, /pose/belief, /belief/gaussians, /whiskers,\n  /texture/probabilities, "
+        "/log)",
         examples=["live --source synthetic --robot pty --seconds 10 --json s.json",
                   "live --robot pty --behaviour explore --localize particle --record run.mcap"
                   " && feeler dataset info run.mcap"],
@@ -90,6 +91,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--serial-format", choices=("line", "binary"), default="line",
                    help="serial sources: text lines of numbers or binary frames")
     add_bag_options(p, labels=False)  # file sources that are ROS bags: --topic SOURCE:=NAME
+    p.add_argument("--robot-log", type=Path, default=None, metavar="OUT.json",
+                   help="with --robot pty: the simulated Create 2 writes its JSON summary here "
+                   "when it exits, whatever ended the run (final pose and wheel speeds, the "
+                   "last drive and stop commands it received with their wall-clock times)")
     p.add_argument("--watchdog-s", type=float, default=0.5, metavar="S",
                    help="Create 2 robots: stop the wheels when no drive command came for S "
                    "seconds (default 0.5)")

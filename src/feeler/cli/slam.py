@@ -9,17 +9,17 @@ from pathlib import Path
 
 from feeler._files import check_output_file, write_json
 from feeler.cli.common import add_command, progress
-from feeler.experiments.localization import OBSERVATIONS
-from feeler.experiments.record import jsonable
-from feeler.experiments.slam import CONTRACT_KEYS, SlamConfig, run
-from feeler.localization.slam import KNOWN
+from feeler.cli.names import defaults_of, names_of
+
+OBSERVATIONS = names_of("feeler.experiments.localization:OBSERVATIONS")
+KNOWN = names_of("feeler.localization.slam:KNOWN")
 
 __all__ = ["cmd_slam", "register_slam"]
 
 
 def register_slam(sim_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add the ``slam`` command to the ``feeler sim`` sub-commands."""
-    d = SlamConfig()
+    d = defaults_of("feeler.experiments.slam:SlamConfig")
     p = add_command(
         sim_subparsers,
         "slam",
@@ -72,11 +72,11 @@ def register_slam(sim_subparsers: argparse._SubParsersAction) -> argparse.Argume
     return p
 
 
-def _record(cfg: SlamConfig, path: Path) -> dict:
+def _record(cfg, path: Path) -> dict:
     """Replay the first run into ``path`` for Foxglove; what was written."""
+    from feeler.body.whiskers import CRUNCHBOT_LAYOUT
     from feeler.experiments.slam import replay_first_run, slam_setup
     from feeler.foxglove.runs import SlamShow, recording
-    from feeler.sim.tactile import CRUNCHBOT_LAYOUT
 
     meta = {"command": "feeler sim slam", "known": cfg.known, "seed": str(cfg.seed),
             "arena_seed": str(cfg.arena_seed), "run": "1"}
@@ -89,6 +89,9 @@ def _record(cfg: SlamConfig, path: Path) -> dict:
 
 
 def cmd_slam(args: argparse.Namespace) -> int:
+    from feeler.experiments.record import jsonable
+    from feeler.experiments.slam import CONTRACT_KEYS, SlamConfig, run
+
     json_path = check_output_file(args.json)
     record_path = None if args.record is None else check_output_file(args.record)
     cfg = SlamConfig(runs=args.runs, seconds=args.seconds, particles=args.particles,

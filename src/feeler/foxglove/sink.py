@@ -20,6 +20,10 @@ topic                      schema                        what
 ``/map/learned``           ``foxglove.Grid``             tactile SLAM's learned texture map:
                                                          per tile each texture's probability
                                                          and the most probable one's index
+``/belief/gaussians``      ``foxglove.SceneUpdate``      the belief as Gaussians: each
+                                                         hypothesis (multi) or the estimate
+                                                         (EKF, odometry, the others' moments)
+                                                         as a 95 % ellipse, heading, weight
 ``/texture/probabilities`` JSON ``feeler.Probabilities`` per-window class probabilities
 ``/log``                   ``foxglove.Log``              events (whisks, turn-ins, stops, ...)
 ========================== ============================= ======================================
@@ -54,6 +58,7 @@ TOPICS: dict[str, str] = {
     "/belief/particles": "PointCloud",
     "/belief/grid": "Grid",
     "/map/learned": "Grid",
+    "/belief/gaussians": "SceneUpdate",
     "/texture/probabilities": "json",
     "/log": "Log",
 }
