@@ -14,6 +14,8 @@ or among that script's default split seeds, where the feeler model's settings we
     python benchmarks/accuracy.py                      # writes benchmarks/results/accuracy.{md,json}
     python benchmarks/accuracy.py --splits 25          # 25 splits (about 5x longer)
     python benchmarks/accuracy.py --quick              # the BorealTC test extract, 2 splits, prints only
+    python benchmarks/accuracy.py --splits 3 --data whisker-synth-2kHz --data rod-synth-20-classes \
+        --out /tmp/acc                                 # some data sets only (not the record)
 
 Fits run ``--jobs`` splits at a time (default 1: one fit at a time, each on one core, after a
 warm-up fit of every model on a few windows, so that numba's first-call compilation --
@@ -145,6 +147,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="BorealTC test extract, 2 splits")
     p.add_argument("--out", type=Path, default=None)
     p.add_argument("--jobs", type=int, default=1, help="splits fitted at a time (default 1)")
+    p.add_argument("--data", action="append", default=None, metavar="NAME",
+                   help="only this data set (repeatable; default all); the smoothing rows need "
+                        "the BorealTC sets")
     args = p.parse_args(argv)
     used = selection_seeds()
     if args.split_seed in used:
@@ -159,18 +164,24 @@ def main(argv: list[str] | None = None) -> int:
     splits = 2 if args.quick else args.splits
     with tempfile.TemporaryDirectory() as tmp, joblib.parallel_config(n_jobs=args.jobs):
         specs = _specs(borealtc, Path(tmp), args.quick)
+        if args.data is not None:
+            unknown = sorted(set(args.data) - {s.name for s in specs})
+            if unknown:
+                p.error(f"--data {unknown[0]!r} is not one of {[s.name for s in specs]}")
+            specs = tuple(s for s in specs if s.name in args.data)
         warm_up(specs[0], models)
         table = run(RealDataConfig(specs, models=models, n_splits=splits, seed=args.split_seed),
                     command=cmd, progress=lambda label: print(label, file=sys.stderr, flush=True))
-        smooth = run(RealDataConfig(specs[:2], models=(("feeler", "multiband"),),
+        boreal = tuple(s for s in specs if s.name.startswith("borealtc"))
+        smooth = run(RealDataConfig(boreal, models=(("feeler", "multiband"),),
                                     n_splits=splits, seed=args.split_seed, smooth="causal"),
-                     command=cmd)
+                     command=cmd) if boreal else None
     report = {
         "settings": {"command": cmd, "n_splits": splits, "split_seed": args.split_seed,
                      "selection_split_seeds": used, "test_size": 0.3,
                      "n_jobs": args.jobs, "warm_up": True, "date_utc": _common.utc_now()},
         "rows": list(table.numbers["rows"]),
-        "smoothing_rows": list(smooth.numbers["rows"]),
+        "smoothing_rows": [] if smooth is None else list(smooth.numbers["rows"]),
         "provenance": table.provenance.to_dict(),
         "machine": _common.machine_info(),
     }

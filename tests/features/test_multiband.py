@@ -90,6 +90,13 @@ def test_compiled_set_equals_the_numpy_functions_bit_for_bit(n_samples):
     np.testing.assert_array_equal(got, ref)
 
 
+def test_compiled_set_equals_the_numpy_functions_over_several_blocks():
+    x = np.random.default_rng(7).normal(size=(70, 1, 4000))  # blocks of 32 windows
+    x[33] = -0.0
+    ref = np.concatenate([log_band_powers(x), spectral_shape(x), robust_time_stats(x)], -1)
+    np.testing.assert_array_equal(multiband(x), ref)
+
+
 @pytest.mark.parametrize("n", [0, 1, 7, 8, 127, 128, 129, 170, 1000, 16000])
 def test_pairwise_sum_adds_as_numpy_does(n):
     rng = np.random.default_rng(n)

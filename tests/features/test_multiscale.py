@@ -7,7 +7,9 @@ from scipy.signal import welch
 
 from feeler.errors import DataError, ParameterError
 from feeler.features import MULTISCALE_NAMES, MultibandFeatures, multiscale, welch_power
-from feeler.features.multiscale import frame_length
+from feeler.features._multiscale_fused import multiscale_plan
+from feeler.features.multiband import log_band_powers, robust_time_stats, spectral_shape
+from feeler.features.multiscale import _plan, frame_length, multiscale_reference
 
 
 def test_frame_averaged_spectrum_is_scipys_welch():
@@ -70,3 +72,50 @@ def test_transformer_adds_the_block_after_each_channels_multiband_features():
     np.testing.assert_array_equal(F[:, :28], plain[:, :28])
     with pytest.raises(DataError, match="fitted on windows of 1000 samples, got 800"):
         fx.transform(X[..., :800])
+
+
+@pytest.mark.parametrize(
+    ("n_samples", "shape"),
+    [(256, (7, 2)), (256, ()), (257, (3,)), (511, (2, 3)), (512, (1, 1)), (1000, (4, 2)),
+     (4000, ()), (4000, (1, 1)), (4000, (40, 1)), (9000, (3, 2)), (20000, (2,))],
+)
+def test_compiled_block_equals_the_numpy_reference_bit_for_bit(n_samples, shape):
+    # lengths of a 100 Hz .. 10 kHz signal's windows; one row and many (the reference sums a
+    # frame pairwise when it is alone and sample by sample among several), several blocks
+    rng = np.random.default_rng(n_samples + len(shape))
+    x = rng.normal(size=(*shape, n_samples)) * 10.0 ** rng.uniform(-3, 3) + rng.uniform(-5, 5)
+    if x.ndim > 1:
+        x[0] = 0.7  # a constant window: its features are rounding residue, orders and all
+        x.reshape(-1, n_samples)[-1, : n_samples // 2] = -0.0
+    got = multiscale(x)
+    assert got.shape == (*shape, 44)
+    np.testing.assert_array_equal(got, multiscale_reference(x))
+
+
+def test_all_zero_and_impulse_windows_equal_the_reference():
+    x = np.zeros((3, 1, 256))
+    x[1, 0, 100] = 1.0  # one impulse: all but one frame silent
+    x[2] = -0.0
+    np.testing.assert_array_equal(multiscale(x), multiscale_reference(x))
+
+
+def test_transformer_equals_the_numpy_references():
+    X = np.random.default_rng(5).normal(size=(6, 2, 700)) * 3 + 1
+    X[2, 1] = -1.5
+    F = MultibandFeatures(multiscale="auto").fit(X).transform(X).reshape(6, 2, 72)
+    mb = np.concatenate([log_band_powers(X), spectral_shape(X), robust_time_stats(X)], -1)
+    np.testing.assert_array_equal(F[..., :28], mb)
+    np.testing.assert_array_equal(F[..., 28:], multiscale_reference(X))
+
+
+def test_plan_is_computed_once_per_length_and_read_only():
+    p = _plan(4000)
+    assert _plan(4000) is p and (p.frame, p.n_frames, p.n_features) == (512, 14, 44)
+    assert p.starts.tolist() == list(range(0, 13 * 256 + 1, 256))
+    np.testing.assert_array_equal(p.window, np.hanning(512))
+    for a in (p.starts, p.window, p.edges, p.coarse_edges):
+        assert not a.flags.writeable
+    q = multiscale_plan(256, 64, 24, 12, 6)  # the shortest frames: 33 bins, 24 bands
+    assert q.n_frames == 7 and q.edges[-1] == 33 and np.all(np.diff(q.edges) >= 1)
+    with pytest.raises(ParameterError, match="at least 256 samples"):
+        _plan(255)

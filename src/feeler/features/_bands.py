@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
-__all__ = ["log_bands", "log_edges"]
+__all__ = ["cached_log_edges", "log_bands", "log_edges"]
 
 _EPS = 1e-12
 
@@ -22,6 +24,15 @@ def log_edges(n_bins: int, n_bands: int) -> np.ndarray:
     for i in range(1, len(e)):  # at least one bin per band
         e[i] = max(e[i], e[i - 1] + 1)
     return np.minimum(e, n_bins)
+
+
+@lru_cache(maxsize=64)
+def cached_log_edges(n_bins: int, n_bands: int) -> np.ndarray:
+    """:func:`log_edges` as a read-only int64 array, computed once per ``(n_bins, n_bands)``
+    (for the compiled feature passes, called on every window live)."""
+    e = np.ascontiguousarray(log_edges(n_bins, n_bands), dtype=np.int64)
+    e.setflags(write=False)
+    return e
 
 
 def log_bands(P: np.ndarray, n_bands: int) -> np.ndarray:

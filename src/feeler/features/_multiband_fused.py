@@ -1,13 +1,15 @@
-"""The multiband features in one compiled pass per window and channel (numba).
+"""The multiband features in compiled passes over blocks of windows (numba).
 
 :mod:`feeler.features.multiband` states each feature as a numpy expression over the whole
 array; that is the reference. On BorealTC's training windows (about 2000 windows of 16 channels
 by 170 samples) each of its two dozen passes allocates and walks a 45 MB temporary, so the
-arithmetic waits on memory. Here the windows go through in blocks that stay in cache: numpy
-takes the mean (the same pairwise sum as the reference, so the centred samples agree bit for
-bit), the sorted samples (numba's sort is several times slower) and the periodogram
-(``rfft``, which numba lacks), and one compiled loop per row gathers
-the band powers, the spectral shape and the time statistics.
+arithmetic waits on memory; on one 1 s rod window live, most of its time is per-call machinery.
+Here the windows go through in blocks of about 1 MB that stay in cache: a compiled pass centres
+each row on its mean and applies the window (computed once per length), numpy's ``rfft`` gives
+the spectrum (numba has none), a compiled pass the periodogram, numpy the logarithms of its
+bins and the sorted samples (numba's sort is several times slower, and a quickselect's branches
+are mispredicted on noise), and one compiled loop per row gathers the band powers, the spectral
+shape and the time statistics; the remaining logarithms are taken by numpy in one call.
 
 Every sum is numpy's own pairwise summation of the same terms in the same order, and the
 logarithms are numpy's, so the features equal the reference bit for bit. That matters more than
@@ -19,6 +21,7 @@ different summation order reorders them and changes the trees.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,7 +31,7 @@ __all__ = ["multiband_features"]
 
 
 _EPS = 1e-12
-_BLOCK_ROWS = 1024  # rows of (window, channel) per block: a few hundred kB per temporary
+_BLOCK_VALUES = 1 << 17  # samples per block of rows: about 1 MB per temporary, in cache
 
 
 _compiled = compiled(error_model="numpy")
@@ -73,7 +76,7 @@ def _pairwise_sum(a, lo, n, frames, partial):  # pragma: no cover - compiled
     first half's sum) stacks, because numba's disk cache does not reload recursive functions.
     """
     if n <= 128:
-        return _block_sum(a, lo, n)
+        return 0.0 + _block_sum(a, lo, n)  # numpy adds to its identity: -0.0 sums to 0.0
     sp = 0
     frames[0, 0], frames[0, 1], frames[0, 2] = lo, n, 0
     ret = 0.0
@@ -97,7 +100,7 @@ def _pairwise_sum(a, lo, n, frames, partial):  # pragma: no cover - compiled
         else:
             ret = partial[sp] + ret
             sp -= 1
-    return ret
+    return 0.0 + ret
 
 
 @_compiled
@@ -202,6 +205,77 @@ def _rows(x, xs, m, P, logP, edges, quant, raw):  # pragma: no cover - compiled
             o[j + 2] = 0.0 * mu
 
 
+@_compiled
+def _centre(x, w, m, out):  # pragma: no cover - compiled
+    """``m[r]`` the mean of row ``r`` (numpy's pairwise sum), ``out[r] = (x[r] - m[r]) * w``."""
+    n = x.shape[1]
+    fr = np.empty((64, 3), dtype=np.int64)
+    pa = np.empty(64)
+    for r in range(x.shape[0]):
+        row = x[r]
+        mu = _pairwise_sum(row, 0, n, fr, pa) / n
+        m[r] = mu
+        o = out[r]
+        for t in range(n):
+            o[t] = (row[t] - mu) * w[t]
+
+
+@_compiled
+def _power(F, ww, P, shifted):  # pragma: no cover - compiled
+    """The periodogram ``P = |F|**2 / ww`` and ``shifted = P[:, 1:] + eps`` (its log's argument)."""
+    for r in range(F.shape[0]):
+        f, p, q = F[r], P[r], shifted[r]
+        for k in range(F.shape[1]):
+            c = f[k]
+            v = (c.real * c.real + c.imag * c.imag) / ww
+            p[k] = v
+            if k:
+                q[k - 1] = v + _EPS
+
+
+@_compiled
+def _log_arguments(raw, nb, nq, out):  # pragma: no cover - compiled
+    """What the reference takes the logarithm of, per row of :func:`_rows`'s ``raw``: the band
+    means, the mean power, the std, the fourth moment, the difference's std and mean |diff|
+    (each plus eps but the std, which has it already)."""
+    t, d = nb + 4, nb + 8 + nq
+    for r in range(raw.shape[0]):
+        a, o = raw[r], out[r]
+        for b in range(nb):
+            o[b] = a[b] + _EPS
+        o[nb] = a[a.shape[0] - 1] + _EPS
+        o[nb + 1] = a[t + 1]
+        o[nb + 2] = a[t + 3] + _EPS
+        o[nb + 3] = a[d] + _EPS
+        o[nb + 4] = a[d + 1] + _EPS
+
+
+@_compiled
+def _finish(raw, logs, nb, nq, out):  # pragma: no cover - compiled
+    """The features from :func:`_rows`'s ``raw`` and the logarithms of
+    :func:`_log_arguments`, in the order of the numpy reference."""
+    t, d = nb + 4, nb + 8 + nq
+    for r in range(raw.shape[0]):
+        a, g, o = raw[r], logs[r], out[r]
+        for j in range(out.shape[1]):
+            o[j] = a[j]
+        for b in range(nb):
+            o[b] = g[b]
+        o[nb + 2] = a[nb + 2] - g[nb]
+        o[t + 1] = g[nb + 1]
+        o[t + 3] = g[nb + 2]
+        o[d] = g[nb + 3]
+        o[d + 1] = g[nb + 4] - g[nb + 1]
+
+
+@lru_cache(maxsize=32)
+def _window(n: int) -> tuple[np.ndarray, float]:
+    """The periodogram's window of ``n`` samples (read-only) and its power, as the reference's."""
+    w = np.hanning(n) if n > 2 else np.ones(n)
+    w.setflags(write=False)
+    return w, max(float(np.sum(w * w)), _EPS)
+
+
 def multiband_features(
     x: np.ndarray, *, edges: np.ndarray, quantiles: np.ndarray
 ) -> np.ndarray:
@@ -229,24 +303,24 @@ def multiband_features(
     quantiles = np.ascontiguousarray(quantiles, dtype=np.float64)
     nb, nq = len(edges) - 1, len(quantiles)
     raw = np.empty((flat.shape[0], nb + 4 + 7 + nq + 1))
-    w = np.hanning(n) if n > 2 else np.ones(n)
-    ww = max(float(np.sum(w * w)), _EPS)
-    for i in range(0, flat.shape[0], _BLOCK_ROWS):
-        xb = flat[i : i + _BLOCK_ROWS]
-        m = xb.mean(axis=-1)
-        F = np.fft.rfft((xb - m[:, None]) * w, axis=-1)
-        P = (F.real**2 + F.imag**2) / ww
-        logP = np.log(P[:, 1:] + _EPS)
-        _rows(xb, np.sort(xb, axis=-1), m, P, logP, edges, quantiles, raw[i : i + _BLOCK_ROWS])
-    # the logarithms by numpy, as the reference takes them
-    t = nb + 4  # first time statistic
-    log_sd = np.log(raw[:, t + 1])
-    out = raw[:, :-1]
-    out[:, :nb] = np.log(out[:, :nb] + _EPS)
-    out[:, nb + 2] -= np.log(raw[:, -1] + _EPS)
-    out[:, t + 1] = log_sd
-    out[:, t + 3] = np.log(out[:, t + 3] + _EPS)
-    d = t + 4 + nq
-    out[:, d] = np.log(out[:, d] + _EPS)
-    out[:, d + 1] = np.log(out[:, d + 1] + _EPS) - log_sd
-    return np.ascontiguousarray(out).reshape(*lead, out.shape[1])
+    w, ww = _window(n)
+    n_bins = n // 2 + 1
+    rows = max(1, _BLOCK_VALUES // n)
+    for i in range(0, flat.shape[0], rows):
+        xb = flat[i : i + rows]
+        m = np.empty(len(xb))
+        c = np.empty_like(xb)
+        _centre(xb, w, m, c)
+        F = np.fft.rfft(c, axis=-1)
+        P = np.empty((len(xb), n_bins))
+        logP = np.empty((len(xb), n_bins - 1))
+        _power(F, ww, P, logP)
+        np.log(logP, out=logP)
+        _rows(xb, np.sort(xb, axis=-1), m, P, logP, edges, quantiles, raw[i : i + rows])
+    # the logarithms by numpy, as the reference takes them, in one call
+    logs = np.empty((flat.shape[0], nb + 5))
+    _log_arguments(raw, nb, nq, logs)
+    np.log(logs, out=logs)
+    out = np.empty((flat.shape[0], nb + 4 + 7 + nq))
+    _finish(raw, logs, nb, nq, out)
+    return out.reshape(*lead, out.shape[1])

@@ -22,7 +22,7 @@ from sklearn.utils.validation import check_is_fitted
 from feeler._validation import check_int
 from feeler.errors import DataError, ParameterError
 from feeler.features import _multiband_fused
-from feeler.features._bands import log_bands, log_edges
+from feeler.features._bands import cached_log_edges, log_bands
 from feeler.features.extractor import _check_nd
 from feeler.features.multiscale import MIN_SAMPLES, MULTISCALE_NAMES
 from feeler.features.multiscale import multiscale as multiscale_features
@@ -41,6 +41,8 @@ __all__ = [
 _EPS = 1e-12
 N_LOG_BANDS = 12
 _QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
+_QUANTILE_LEVELS = np.asarray(_QUANTILES)
+_QUANTILE_LEVELS.setflags(write=False)
 MULTIBAND_NAMES = (
     *(f"logband{b}" for b in range(N_LOG_BANDS)),
     "centroid", "bandwidth", "log_flatness", "rolloff85",
@@ -159,7 +161,7 @@ def multiband(x: np.ndarray, state: FitState | None = None) -> np.ndarray:
     """
     n = np.shape(x)[-1]
     return _multiband_fused.multiband_features(
-        x, edges=log_edges(n // 2 + 1, N_LOG_BANDS), quantiles=np.asarray(_QUANTILES)
+        x, edges=cached_log_edges(n // 2 + 1, N_LOG_BANDS), quantiles=_QUANTILE_LEVELS
     )
 
 

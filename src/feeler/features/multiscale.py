@@ -34,11 +34,14 @@ representations for monosyllabic word recognition", IEEE Trans. ASSP 28 (1980) (
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy.fft import dct, rfft
 
 from feeler._validation import check_int
 from feeler.errors import ParameterError
+from feeler.features import _multiscale_fused
 from feeler.features._bands import log_bands
 from feeler.features.sets import FitState, feature_set
 
@@ -47,6 +50,7 @@ __all__ = [
     "MULTISCALE_NAMES",
     "frame_length",
     "multiscale",
+    "multiscale_reference",
     "welch_power",
 ]
 
@@ -115,6 +119,10 @@ def welch_power(x: np.ndarray, frame: int | None = None) -> np.ndarray:
 def multiscale(x: np.ndarray, state: FitState | None = None) -> np.ndarray:
     """The 44 ``multiscale`` features of every row of ``x`` (``state`` is not used).
 
+    Computed in compiled passes over blocks of windows
+    (:mod:`feeler.features._multiscale_fused`), equal to :func:`multiscale_reference`, the
+    numpy statement of the block, bit for bit.
+
     Parameters
     ----------
     x : ndarray, shape (..., n_samples)
@@ -141,6 +149,20 @@ def multiscale(x: np.ndarray, state: FitState | None = None) -> np.ndarray:
     >>> f.shape, int(np.argmax(f[:24]))
     ((44,), 18)
     """
+    x = np.asarray(x, dtype=float)
+    return _multiscale_fused.multiscale_features(x, _plan(x.shape[-1]))
+
+
+@lru_cache(maxsize=32)
+def _plan(n_samples: int) -> _multiscale_fused.MultiscalePlan:
+    """The compiled path's plan for windows of ``n_samples`` (once per length)."""
+    return _multiscale_fused.multiscale_plan(
+        n_samples, frame_length(n_samples), N_BANDS, N_CEPSTRA, N_COARSE)
+
+
+def multiscale_reference(x: np.ndarray) -> np.ndarray:
+    """:func:`multiscale` in numpy over the whole array: the reference the compiled path is
+    held to (the same 44 features, the same shapes and errors)."""
     x = np.asarray(x, dtype=float)
     _check_length(x.shape[-1])
     S = welch_power(x)  # (..., n_frames, n_bins)
