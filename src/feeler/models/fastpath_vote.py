@@ -26,7 +26,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.special import expit, softmax
+from scipy.special import expit
 from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import Pipeline
@@ -64,11 +64,17 @@ def _boost_raw(F, feature, threshold, left, right, leaf, value, missing_left, ro
 
 
 def _probabilities(raw: np.ndarray) -> np.ndarray:
-    """Class probabilities from raw scores: the logistic of one column, else the softmax."""
+    """Class probabilities from raw scores: the logistic of one column, else the softmax.
+
+    The softmax is ``scipy.special.softmax``'s arithmetic (exp of the scores less their
+    maximum, over its sum) by numpy's ufuncs directly: on one window scipy's array-namespace
+    dispatch costs more than the arithmetic.
+    """
     if raw.shape[1] == 1:
         p = expit(raw[:, 0])
         return np.stack([1.0 - p, p], axis=1)
-    return softmax(raw, axis=1)
+    e = np.exp(raw - np.maximum.reduce(raw, axis=1, keepdims=True))
+    return e / np.add.reduce(e, axis=1, keepdims=True)
 
 
 def _trees(member) -> Proba | None:
