@@ -7,7 +7,7 @@ pool — not arithmetic. :func:`compile_vote_proba` reads the fitted parameters 
 builds) once and returns the same computation as a function of the windows:
 
 - the features through :class:`~feeler.features.MultibandFeatures` itself (its compiled
-  ``multiband`` pass and the numpy ``multiscale`` block);
+  ``multiband`` and ``multiscale`` passes, bit for bit their numpy references);
 - the trees: every fitted tree of the :class:`~sklearn.ensemble.HistGradientBoostingClassifier`
   flattened into arrays and walked in one compiled loop (go left when the feature is at most
   the node's threshold, or is missing and missing values go left), summed from the baseline,
