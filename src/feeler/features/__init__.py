@@ -9,7 +9,12 @@ from feeler.features.multiband import (
     robust_time_stats,
     spectral_shape,
 )
-from feeler.features.multiscale import MULTISCALE_NAMES, multiscale, welch_power
+from feeler.features.multiscale import (
+    MULTISCALE_NAMES,
+    multiscale,
+    multiscale_reference,
+    welch_power,
+)
 from feeler.features.paper8 import (
     kurtosis,
     mean,
@@ -57,6 +62,7 @@ __all__ = [
     "mean",
     "moment5",
     "multiscale",
+    "multiscale_reference",
     "quantiles",
     "rms",
     "robust_time_stats",
