@@ -37,6 +37,8 @@ from feeler.errors import FitWarning
 from feeler.evaluation.evaluate import _split_seeds, seeded
 from feeler.evaluation.splits import RunSplit
 from feeler.features import MultibandFeatures
+from feeler.features.dilated import DilatedKernelFeatures
+from feeler.models import make_model
 from feeler.models.family import feeler_model
 from feeler.signals import load_dataset, make_windows
 from feeler.synth import resonance_classes
@@ -54,7 +56,13 @@ def _unguarded(**kw):
     return vote.set_params(safer={name: {} for name, _ in vote.estimators})
 
 
-CANDIDATES = {  # name -> (features, classifier)
+#: The ``dilated`` block's settings of the candidates that add it (see ``DILATED``).
+DILATED_SMALL = {"n_dilations": 8, "n_kernels": 4, "quantiles": (0.25, 0.5, 0.75)}
+DILATED = {"n_dilations": 8, "n_kernels": 8, "quantiles": (0.25, 0.5, 0.75)}
+DILATED_RAW = {**DILATED, "diff": False}
+DILATED_SMALL_RAW = {**DILATED_SMALL, "diff": False}
+
+CANDIDATES = {  # name -> (features, classifier[, dilated block's settings])
     "previous model: no L2, multiband": ("multiband", _unguarded(l2_regularization=0.0)),
     "L2 0.1, multiband": ("multiband", _vote()),
     "L2 1.0, multiband": ("multiband", _vote(l2_regularization=1.0)),
@@ -62,7 +70,17 @@ CANDIDATES = {  # name -> (features, classifier)
     "L2 1.0, + multiscale": ("multiscale", _vote(l2_regularization=1.0)),
     "L2 0.1, + multiscale, trees on 160, logistic on 448": (
         "multiscale", _vote(tree_features=160, linear_features=448)),
+    "+ multiscale + dilated 8x4x3": ("multiscale", _vote(), DILATED_SMALL),
+    "+ multiscale + dilated 8x4x3, no diff": ("multiscale", _vote(), DILATED_SMALL_RAW),
+    "+ multiscale + dilated 8x8x3": ("multiscale", _vote(), DILATED),
+    "+ multiscale + dilated 8x8x3, no diff": ("multiscale", _vote(), DILATED_RAW),
+    "+ multiscale + dilated 8x8x3, trees on 160, logistic on 448": (
+        "multiscale", _vote(tree_features=160, linear_features=448), DILATED),
+    "minirocket (reference)": ("raw", None),
 }
+
+#: Reference rows: not feeler candidates, left out of the stability check.
+REFERENCES = ("minirocket (reference)",)
 
 #: Split seeds the candidates are compared on; ``benchmarks/accuracy.py`` refuses them.
 SPLIT_SEEDS = (11, 12)
@@ -78,19 +96,31 @@ def _features(w, kind: str) -> np.ndarray:
     return fx.fit(w.X).transform(w.X)
 
 
-def _score(F, y, groups, est, seed: int, n_splits: int) -> dict:
+def _with_dilated(F, W, tr, params, seed: int):
+    """``F`` beside the ``dilated`` block's features of windows ``W``, fitted on ``W[tr]``."""
+    if params is None:
+        return F
+    fx = DilatedKernelFeatures(**params, random_state=seed).fit(W[tr])
+    return np.hstack([F, fx.transform(W)])
+
+
+def _score(F, W, y, groups, est, seed: int, n_splits: int, dilated=None) -> dict:
+    """Per-split accuracies of ``est`` on features ``F`` (``None``: raw windows ``W``), with
+    the ``dilated`` block fitted on each split's training windows when ``dilated`` is set;
+    the cost counts the block's fit and transform."""
     accs, train, costs, refit = [], [], [], 0
-    splits = RunSplit(n_splits, test_size=0.3, random_state=seed).split(F, y, groups)
+    splits = RunSplit(n_splits, test_size=0.3, random_state=seed).split(W, y, groups)
     for (tr, te), s in zip(splits, _split_seeds(seed, n_splits), strict=True):
         e = seeded(est, s)
         with threadpool_limits(limits=1), warnings.catch_warnings():
             warnings.simplefilter("ignore", FitWarning)
             t0 = time.perf_counter()
-            pred = e.fit(F[tr], y[tr]).predict(F[te])
+            G = W if F is None else _with_dilated(F, W, tr, dilated, s)
+            pred = e.fit(G[tr], y[tr]).predict(G[te])
             costs.append(time.perf_counter() - t0)
-            train.append(float(np.mean(e.predict(F[tr]) == y[tr])))
+            train.append(float(np.mean(e.predict(G[tr]) == y[tr])))
         accs.append(float(np.mean(pred == y[te])))
-        refit += len(e.members_refit_)
+        refit += len(getattr(e, "members_refit_", ()))
     return {"accuracies": accs, "accuracy_mean": float(np.mean(accs)),
             "accuracy_std": float(np.std(accs)), "accuracy_worst": float(np.min(accs)),
             "train_accuracy_min": float(np.min(train)), "members_refit": refit,
@@ -106,11 +136,14 @@ def _stability(names: list[str], model_seeds: int) -> list[dict]:
                  if kind == "multiband" or n_samples >= 256 else None
                  for kind in ("multiband", "multiscale")}
         for c in names:
-            kind, est = CANDIDATES[c]
+            kind, est, *dilated = CANDIDATES[c]
             F = feats[kind] if feats[kind] is not None else feats["multiband"]
             train, refit = [], 0
             for rs in range(model_seeds):
                 e = seeded(est, rs)
+                if dilated:
+                    F = _with_dilated(feats[kind] if feats[kind] is not None
+                                      else feats["multiband"], X, slice(None), dilated[0], rs)
                 with threadpool_limits(limits=1), warnings.catch_warnings():
                     warnings.simplefilter("ignore", FitWarning)
                     train.append(float(np.mean(e.fit(F, y).predict(F) == y)))
@@ -147,18 +180,19 @@ def render_markdown(report: dict) -> str:
         cells = [min(r["train_accuracy_min"] for r in report["rows"]
                      if r["candidate"] == c and r["data"] == d) for d in names]
         lines.append(f"| {c} | " + " | ".join(f"{100 * v:.0f}" for v in cells) + " |")
+    guarded = [c for c in s["candidates"] if c not in REFERENCES]
     lines += ["", "## Stability: lowest training accuracy % over model seeds", "",
               f"`resonance_classes` (Dirichlet(0.3) class sizes), {s['model_seeds']} model "
               "seeds each; members refitted by the guard in brackets.", "",
-              "| classes × channels × samples (windows) | " + " | ".join(s["candidates"]) + " |",
-              "| --- |" + " --- |" * len(s["candidates"])]
+              "| classes × channels × samples (windows) | " + " | ".join(guarded) + " |",
+              "| --- |" + " --- |" * len(guarded)]
     for cfg in dict.fromkeys((r["classes"], r["channels"], r["samples"], r["windows"])
                              for r in report["stability"]):
         rs = {r["candidate"]: r for r in report["stability"]
               if (r["classes"], r["channels"], r["samples"], r["windows"]) == cfg}
         lines.append(f"| {cfg[0]} × {cfg[1]} × {cfg[2]} ({cfg[3]}) | " + " | ".join(
             f"{100 * rs[c]['train_accuracy_min']:.0f} ({rs[c]['members_refit']})"
-            for c in s["candidates"]) + " |")
+            for c in guarded) + " |")
     lines += ["", "## Cost", "", "Classifier fit + predict seconds per split (mean over splits and "
               "seeds), on precomputed features.", "",
               "| candidate | " + " | ".join(names) + " |", "| --- |" + " --- |" * len(names)]
@@ -180,6 +214,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=None)
     p.add_argument("--only", nargs="+", default=None, metavar="TEXT",
                    help="only the candidates whose names contain one of these texts")
+    p.add_argument("--data", nargs="+", default=None, metavar="NAME",
+                   help="only these data sets (default all)")
+    p.add_argument("--no-stability", action="store_true", help="skip the stability check")
     args = p.parse_args(argv)
     names = [c for c in CANDIDATES
              if args.only is None or any(t in c for t in args.only)]
@@ -190,18 +227,24 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for spec in _specs(args.borealtc, Path(tmp), quick=False):
+            if args.data is not None and spec.name not in args.data:
+                continue
             ds = load_dataset(spec.path,
                               channels=None if spec.channels is None else list(spec.channels))
             w = make_windows(ds, window_s=spec.window_s)
             feats = {kind: _features(w, kind) for kind in ("multiband", "multiscale")}
+            feats["raw"] = None
             for seed in args.split_seeds:
                 for c in names:
-                    kind, est = CANDIDATES[c]
-                    r = _score(feats[kind], w.y, w.groups, clone(est), seed, args.splits)
+                    kind, est, *dilated = CANDIDATES[c]
+                    est = make_model("minirocket") if est is None else clone(est)
+                    r = _score(feats[kind], w.X, w.y, w.groups, est, seed, args.splits,
+                               dilated[0] if dilated else None)
                     rows.append({"data": spec.name, "candidate": c, "seed": seed, **r})
                     print(f"{spec.name} seed {seed} {c}: {100 * r['accuracy_mean']:.1f}",
                           file=sys.stderr, flush=True)
-    stability = _stability(names, args.model_seeds)
+    stability = [] if args.no_stability else _stability(
+        [c for c in names if c not in REFERENCES], args.model_seeds)
     report = {"settings": {"command": cmd, "n_splits": args.splits,
                            "split_seeds": args.split_seeds, "model_seeds": args.model_seeds,
                            "candidates": names, "date_utc": _common.utc_now()},
