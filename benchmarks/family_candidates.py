@@ -61,6 +61,7 @@ DILATED_SMALL = {"n_dilations": 8, "n_kernels": 4, "quantiles": (0.25, 0.5, 0.75
 DILATED = {"n_dilations": 8, "n_kernels": 8, "quantiles": (0.25, 0.5, 0.75)}
 DILATED_RAW = {**DILATED, "diff": False}
 DILATED_SMALL_RAW = {**DILATED_SMALL, "diff": False}
+DILATED_WIDE_RAW = {**DILATED_RAW, "n_kernels": 16}
 
 CANDIDATES = {  # name -> (features, classifier[, dilated block's settings])
     "previous model: no L2, multiband": ("multiband", _unguarded(l2_regularization=0.0)),
@@ -74,6 +75,7 @@ CANDIDATES = {  # name -> (features, classifier[, dilated block's settings])
     "+ multiscale + dilated 8x4x3, no diff": ("multiscale", _vote(), DILATED_SMALL_RAW),
     "+ multiscale + dilated 8x8x3": ("multiscale", _vote(), DILATED),
     "+ multiscale + dilated 8x8x3, no diff": ("multiscale", _vote(), DILATED_RAW),
+    "+ multiscale + dilated 8x16x3, no diff": ("multiscale", _vote(), DILATED_WIDE_RAW),
     "+ multiscale + dilated 8x8x3, trees on 160, logistic on 448": (
         "multiscale", _vote(tree_features=160, linear_features=448), DILATED),
     "minirocket (reference)": ("raw", None),

@@ -9,8 +9,10 @@ from sklearn.preprocessing import StandardScaler
 
 from feeler.errors import DataError, FitWarning, ParameterError
 from feeler.features import MultibandFeatures
+from feeler.features.dilated import DilatedKernelFeatures
+from feeler.features.stack import FeatureStack
 from feeler.models import TrainedModel, load_model, make_model, save_model
-from feeler.models.family import SAFER, feeler_model
+from feeler.models.family import DILATED, SAFER, feeler_model
 from feeler.models.selection import TopFeatures
 from feeler.models.vote import GuardedVote
 from feeler.synth.stress import resonance_classes
@@ -32,10 +34,16 @@ def textures(rng, n_per_class=60, n_samples=400):
 
 def test_structure_and_refusals():
     m = make_model("feeler", channels=("ax", "ay", "az"), random_state=2)
-    fx, clf = m.named_steps["features"], m.named_steps["clf"]
+    stack, clf = m.named_steps["features"], m.named_steps["clf"]
+    assert isinstance(stack, FeatureStack) and stack.min_samples == 256
+    fx, kernels = stack.base, stack.extra
     assert isinstance(fx, MultibandFeatures) and fx.channels == ["ax", "ay", "az"]
+    assert isinstance(kernels, DilatedKernelFeatures) and kernels.random_state == 2
+    assert kernels.get_params()["n_kernels"] == DILATED["n_kernels"] and not kernels.diff
     assert isinstance(clf, GuardedVote) and clf.safer == SAFER
     assert fx.multiscale == "auto"
+    assert isinstance(feeler_model(dilated=False)[0], MultibandFeatures)
+    assert feeler_model(dilated=True)[0].min_samples == 0
     trees, linear = (est for _, est in clf.estimators)
     boost = trees.named_steps["boost"]
     assert isinstance(boost, HistGradientBoostingClassifier) and boost.random_state == 2
@@ -53,6 +61,8 @@ def test_structure_and_refusals():
         feeler_model(l2_regularization=-0.1)
     with pytest.raises(ParameterError, match="multiscale"):
         feeler_model(multiscale="yes")
+    with pytest.raises(ParameterError, match="dilated"):
+        feeler_model(dilated="yes")
     with pytest.raises(ParameterError, match="pca"):
         make_model("feeler", pca=2)
     with pytest.raises(ParameterError, match="multiband"):
@@ -158,6 +168,16 @@ def test_a_member_that_stays_trivial_is_dropped_and_all_trivial_is_an_error():
         GuardedVote([("lr", LogisticRegression())]).fit(X, np.repeat("a", 60))
     with pytest.raises(ParameterError, match="not in the vote"):
         GuardedVote([("lr", LogisticRegression())], safer={"trees": {}}).fit(X, y)
+
+
+def test_the_dilated_block_joins_long_windows_only():
+    X, y = many_textures(1, n_classes=3, n_windows=40)
+    long_ = feeler_model(random_state=0).fit(X, y)[0]
+    short = feeler_model(random_state=0).fit(X[..., :200], y)[0]
+    assert short.extra_ is None and short.transform(X[:2, :, :200]).shape[1] == short.n_base_
+    n_dil = len(long_.extra_.dilations_)
+    assert long_.n_extra_ == X.shape[1] * n_dil * DILATED["n_kernels"] * 3
+    assert long_.transform(X[:2]).shape == (2, long_.n_base_ + long_.n_extra_)
 
 
 def test_same_random_state_same_model():

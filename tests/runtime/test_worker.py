@@ -7,6 +7,7 @@ import pytest
 
 from feeler.errors import DataError, ParameterError
 from feeler.models import StationaryNaiveBayes, TrainedModel, make_model
+from feeler.models.family import feeler_model
 from feeler.runtime.lean import compile_window_scorer
 from feeler.runtime.ring import RingReader, RingWriter
 from feeler.runtime.worker import ClassifierWorker
@@ -49,7 +50,8 @@ def test_the_feeler_scorer_is_its_log_proba(rng, n_classes, n_samples):
     X, y = two_textures(rng, n=30, w=n_samples)
     if n_classes == 3:  # softmax outputs; 200 samples: no multiscale block
         y = np.where(np.arange(len(y)) % 3 == 0, "tiles", y)
-    model = make_model("feeler", channels=("wx", "wy"), random_state=0).fit(X, y)
+    # without the dilated kernel block: the compiled path
+    model = feeler_model(channels=("wx", "wy"), random_state=0, dilated=False).fit(X, y)
     assert model[0].multiscale_ == (n_samples >= 256)
     score, kind = compile_window_scorer(model)
     assert kind == "feeler"
@@ -58,6 +60,19 @@ def test_the_feeler_scorer_is_its_log_proba(rng, n_classes, n_samples):
     # one window at a time on both sides: the logistic regression's float32 product rounds
     # differently for one row and for many
     ref = np.log(np.maximum(np.concatenate([model.predict_proba(x[None]) for x in windows]),
+                            1e-300))
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12)
+
+
+def test_the_feeler_model_with_its_dilated_block_is_scored_through_sklearn(rng):
+    X, y = two_textures(rng, n=30, w=400)
+    model = make_model("feeler", channels=("wx", "wy"), random_state=0).fit(X, y)
+    assert model[0].extra_ is not None  # 400 samples: the block is in
+    score, kind = compile_window_scorer(model)
+    assert kind == "sklearn"
+    got = np.array([score(x) for x in X[::5]])
+    # one window at a time on both sides (the float32 product rounds by batch size)
+    ref = np.log(np.maximum(np.concatenate([model.predict_proba(x[None]) for x in X[::5]]),
                             1e-300))
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12)
 

@@ -67,11 +67,18 @@ from sklearn.preprocessing import FunctionTransformer, StandardScaler
 from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
 from feeler.features import MultibandFeatures
+from feeler.features.dilated import DilatedKernelFeatures
+from feeler.features.multiscale import MIN_SAMPLES
+from feeler.features.stack import FeatureStack
 from feeler.models.classifiers import register_model
 from feeler.models.selection import TopFeatures
 from feeler.models.vote import GuardedVote
 
-__all__ = ["L2_REGULARIZATION", "SAFER", "feeler_model"]
+__all__ = ["DILATED", "L2_REGULARIZATION", "SAFER", "feeler_model"]
+
+#: The dilated kernel block's settings (:class:`~feeler.features.dilated.DilatedKernelFeatures`):
+#: per channel, 8 dilations x 8 of the 84 kernels x 3 bias quantiles, on the signal alone.
+DILATED = {"n_dilations": 8, "n_kernels": 8, "quantiles": (0.25, 0.5, 0.75), "diff": False}
 
 #: The trees' L2 penalty on leaf values (see ``l2_regularization``).
 L2_REGULARIZATION = 0.1
@@ -106,6 +113,7 @@ def feeler_model(
     tree_features: int = 80,
     linear_features: int = 224,
     multiscale: bool | str = "auto",
+    dilated: bool | str = "auto",
 ) -> Pipeline:
     """feeler's model: multiband features with derived channels → boosted trees.
 
@@ -142,11 +150,18 @@ def feeler_model(
         The multiscale block of :class:`~feeler.features.MultibandFeatures` (a
         frame-averaged spectrum, its cepstrum, its fluctuation over frames: 44 more features
         per channel); ``"auto"`` adds it for windows of 256 samples or more.
+    dilated : {"auto", True, False}
+        The dilated kernel block (:class:`~feeler.features.dilated.DilatedKernelFeatures`
+        with :data:`DILATED` settings, its kernels and bias quantiles drawn and fitted on the
+        training windows under ``random_state``): ``"auto"`` adds it for windows of 256
+        samples or more, ``True`` always, ``False`` never (the live worker then scores the
+        model through its compiled path, see :func:`feeler.runtime.compile_window_scorer`).
 
     Returns
     -------
     Pipeline
-        ``features`` (:class:`~feeler.features.MultibandFeatures`) → ``clf``, a
+        ``features`` (:class:`~feeler.features.MultibandFeatures`, or with the dilated block
+        a :class:`~feeler.features.stack.FeatureStack` of it and the block) → ``clf``, a
         :class:`~feeler.models.vote.GuardedVote` of ``trees`` (``select`` → ``boost``)
         and ``linear`` (``select`` → ``scale`` → ``float32`` → ``logistic``); takes windows
         ``(n_windows, n_channels, n_samples)``. A member that fits its training windows no
@@ -182,6 +197,11 @@ def feeler_model(
     clf = GuardedVote([("trees", trees), ("linear", linear)], safer=SAFER)
     if multiscale not in ("auto", True, False):
         raise ParameterError(f"multiscale must be 'auto', True or False, got {multiscale!r}")
+    if dilated not in ("auto", True, False):
+        raise ParameterError(f"dilated must be 'auto', True or False, got {dilated!r}")
     feats = MultibandFeatures(channels=None if channels is None else list(channels),
                               multiscale=multiscale)
+    if dilated is not False:
+        feats = FeatureStack(feats, DilatedKernelFeatures(**DILATED, random_state=random_state),
+                             min_samples=MIN_SAMPLES if dilated == "auto" else 0)
     return Pipeline([("features", feats), ("clf", clf)])
