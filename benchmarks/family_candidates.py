@@ -4,8 +4,10 @@ Whole runs held out (the ``runs`` protocol's splits and per-split model seeds, a
 :func:`feeler.evaluation.evaluate` draws them), on the data sets of ``benchmarks/accuracy.py``.
 The candidates are compared on split seeds (``--split-seeds``, default 11 and 12) that the
 reported comparison (``benchmarks/accuracy.py``, split seed 101) never uses; that script
-refuses a split seed listed in this record. The features do not depend on the training
-windows, so they are computed once per data set.
+refuses a split seed listed in this record. The multiband and multiscale features do not
+depend on the training windows, so they are computed once per data set; the ``dilated``
+block's biases do, so it is fitted on each split's training windows. aeon's MiniRocket
+(``pip install -e ".[peers]"``) is a reference row on the same splits, not a candidate.
 
 A second table checks stability: on :func:`feeler.synth.resonance_classes` (classes of very
 uneven size) from 2 to 50 classes, 1 to 16 channels and windows of 170 to 4000 samples, the
@@ -14,6 +16,7 @@ training windows at chance is not a candidate.
 
     python benchmarks/family_candidates.py      # writes benchmarks/results/family_candidates.{md,json}
     python benchmarks/family_candidates.py --only "L2 0.1" --out /tmp/fc
+    python benchmarks/family_candidates.py --data rod-synth-4kHz --only dilated --no-stability
 """
 
 from __future__ import annotations
@@ -196,7 +199,9 @@ def render_markdown(report: dict) -> str:
             f"{100 * rs[c]['train_accuracy_min']:.0f} ({rs[c]['members_refit']})"
             for c in guarded) + " |")
     lines += ["", "## Cost", "", "Classifier fit + predict seconds per split (mean over splits and "
-              "seeds), on precomputed features.", "",
+              "seeds), on precomputed features; with the dilated block, also its fit on the "
+              "split's training windows and its transform of all windows; MiniRocket: its fit "
+              "and predict on the raw windows.", "",
               "| candidate | " + " | ".join(names) + " |", "| --- |" + " --- |" * len(names)]
     for c in s["candidates"]:
         cells = [np.mean([r["fit_predict_s_mean"] for r in report["rows"]

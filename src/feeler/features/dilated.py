@@ -79,18 +79,21 @@ def dilations(n_samples: int, n_dilations: int) -> np.ndarray:
 
 @compiled
 def _convolve(x, d, taps, stride, out):  # pragma: no cover - compiled
-    # out[k, j] = -sum of the 9 taps + 3 * sum of kernel k's three taps, at sample j * stride
-    n = x.shape[0]
-    v = np.empty(9)
-    for j in range(out.shape[1]):
-        t = j * stride
-        s = 0.0
-        for m in range(9):
-            i = t + (m - 4) * d
-            v[m] = x[i] if 0 <= i < n else 0.0
-            s += v[m]
-        for k in range(taps.shape[0]):
-            out[k, j] = 3.0 * (v[taps[k, 0]] + v[taps[k, 1]] + v[taps[k, 2]]) - s
+    # out[k, j] = 3 * (sum of kernel k's three taps) - (sum of the 9 taps), at sample
+    # j * stride: the 9 taps' sum once per sample, then one pass per kernel over a padded copy
+    n, n_out = x.shape[0], out.shape[1]
+    xp = np.zeros(n + 8 * d)
+    xp[4 * d : 4 * d + n] = x
+    total = np.zeros(n_out)
+    for m in range(9):
+        o = m * d
+        for j in range(n_out):
+            total[j] += xp[j * stride + o]
+    for k in range(taps.shape[0]):
+        o0, o1, o2 = taps[k, 0] * d, taps[k, 1] * d, taps[k, 2] * d
+        for j in range(n_out):
+            t = j * stride
+            out[k, j] = 3.0 * (xp[t + o0] + xp[t + o1] + xp[t + o2]) - total[j]
 
 
 @compiled
