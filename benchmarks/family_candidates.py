@@ -41,7 +41,9 @@ from feeler.evaluation.evaluate import _split_seeds, seeded
 from feeler.evaluation.splits import RunSplit
 from feeler.features import MultibandFeatures
 from feeler.features.dilated import DilatedKernelFeatures
+from feeler.features.multiscale import MIN_SAMPLES
 from feeler.models import make_model
+from feeler.models.family import DILATED as feeler_dilated
 from feeler.models.family import feeler_model
 from feeler.signals import load_dataset, make_windows
 from feeler.synth import resonance_classes
@@ -59,10 +61,11 @@ def _unguarded(**kw):
     return vote.set_params(safer={name: {} for name, _ in vote.estimators})
 
 
-#: The ``dilated`` block's settings of the candidates that add it (see ``DILATED``).
+#: The ``dilated`` block's settings of the candidates that add it (``DilatedKernelFeatures``
+#: parameters; ``every_length``: also below 256 samples per window).
 DILATED_SMALL = {"n_dilations": 8, "n_kernels": 4, "quantiles": (0.25, 0.5, 0.75)}
-DILATED = {"n_dilations": 8, "n_kernels": 8, "quantiles": (0.25, 0.5, 0.75)}
-DILATED_RAW = {**DILATED, "diff": False}
+DILATED_RAW = dict(feeler_dilated)  # the feeler model's: 8 x 8 x 3, no difference
+DILATED = {**DILATED_RAW, "diff": True}
 DILATED_SMALL_RAW = {**DILATED_SMALL, "diff": False}
 DILATED_WIDE_RAW = {**DILATED_RAW, "n_kernels": 16}
 
@@ -70,15 +73,17 @@ CANDIDATES = {  # name -> (features, classifier[, dilated block's settings])
     "previous model: no L2, multiband": ("multiband", _unguarded(l2_regularization=0.0)),
     "L2 0.1, multiband": ("multiband", _vote()),
     "L2 1.0, multiband": ("multiband", _vote(l2_regularization=1.0)),
-    "L2 0.1, + multiscale (this model)": ("multiscale", _vote()),
+    "L2 0.1, + multiscale": ("multiscale", _vote()),
     "L2 1.0, + multiscale": ("multiscale", _vote(l2_regularization=1.0)),
-    "L2 0.1, + multiscale, trees on 160, logistic on 448": (
+    "L2 0.1, trees on 160, logistic on 448, + multiscale": (
         "multiscale", _vote(tree_features=160, linear_features=448)),
     "+ multiscale + dilated 8x4x3": ("multiscale", _vote(), DILATED_SMALL),
     "+ multiscale + dilated 8x4x3, no diff": ("multiscale", _vote(), DILATED_SMALL_RAW),
     "+ multiscale + dilated 8x8x3": ("multiscale", _vote(), DILATED),
-    "+ multiscale + dilated 8x8x3, no diff": ("multiscale", _vote(), DILATED_RAW),
+    "+ multiscale + dilated 8x8x3, no diff (this model)": ("multiscale", _vote(), DILATED_RAW),
     "+ multiscale + dilated 8x16x3, no diff": ("multiscale", _vote(), DILATED_WIDE_RAW),
+    "+ multiscale + dilated 8x8x3, no diff, every window length": (
+        "multiscale", _vote(), {**DILATED_RAW, "every_length": True}),
     "+ multiscale + dilated 8x8x3, trees on 160, logistic on 448": (
         "multiscale", _vote(tree_features=160, linear_features=448), DILATED),
     "minirocket (reference)": ("raw", None),
@@ -102,8 +107,13 @@ def _features(w, kind: str) -> np.ndarray:
 
 
 def _with_dilated(F, W, tr, params, seed: int):
-    """``F`` beside the ``dilated`` block's features of windows ``W``, fitted on ``W[tr]``."""
+    """``F`` beside the ``dilated`` block's features of windows ``W``, fitted on ``W[tr]``:
+    as the feeler model adds it, for windows of 256 samples or more (``every_length`` in
+    ``params``: for all)."""
     if params is None:
+        return F
+    params = dict(params)
+    if not params.pop("every_length", False) and W.shape[2] < MIN_SAMPLES:
         return F
     fx = DilatedKernelFeatures(**params, random_state=seed).fit(W[tr])
     return np.hstack([F, fx.transform(W)])
