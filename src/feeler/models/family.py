@@ -3,7 +3,10 @@
 Derived channels (IMU magnitudes, wheel speed and load) → the ``multiband`` features of every
 channel (log-spaced log band powers, spectral shape, robust time statistics) and, for windows
 of 256 samples or more (kHz contact vibration), the ``multiscale`` ones (a frame-averaged
-Welch spectrum in 24 bands, its cepstrum, its fluctuation over frames) → the guarded soft vote
+Welch spectrum in 24 bands, its cepstrum, its fluctuation over frames) and the ``dilated``
+ones (:mod:`feeler.features.dilated`: MiniRocket's proportion of positive values of 8
+dilations x 8 random kernels x 3 bias quantiles fitted on the training windows, 192 per
+channel) → the guarded soft vote
 (mean of the class probabilities, :class:`~feeler.models.vote.GuardedVote`) of two
 classifiers with different biases:
 
@@ -128,7 +131,8 @@ def feeler_model(
     pca : None
         Refused: trees need no decorrelated inputs.
     random_state : int, optional
-        Seeds the trees' choice of features per split. With an int, two fits on the same
+        Seeds the trees' choice of features per split and the dilated block's kernels and
+        fitting windows. With an int, two fits on the same
         windows give the same model (``feeler evaluate --seed`` derives one per split). With
         ``None`` (scikit-learn's convention) each fit draws from numpy's global random state,
         so fits differ slightly from one call to the next.
