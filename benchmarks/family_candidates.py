@@ -183,18 +183,21 @@ def render_markdown(report: dict) -> str:
         lines += [f"## Split seed {seed}", "", "| candidate | " + " | ".join(names) + " | mean |",
                   "| --- |" + " --- |" * (len(names) + 1)]
         for c in s["candidates"]:
-            rs = [r for r in report["rows"] if r["candidate"] == c and r["seed"] == seed]
-            cells = [f"{100 * r['accuracy_mean']:.1f} ± {100 * r['accuracy_std']:.1f} "
-                     f"({100 * r['accuracy_worst']:.0f})" for r in rs]
-            mean = 100 * np.mean([r["accuracy_mean"] for r in rs])
-            lines.append(f"| {c} | " + " | ".join(cells) + f" | {mean:.1f} |")
+            rs = {r["data"]: r for r in report["rows"] if r["candidate"] == c
+                  and r["seed"] == seed}
+            cells = [f"{100 * rs[d]['accuracy_mean']:.1f} ± {100 * rs[d]['accuracy_std']:.1f} "
+                     f"({100 * rs[d]['accuracy_worst']:.0f})" if d in rs else "-" for d in names]
+            mean = (f"{100 * np.mean([r['accuracy_mean'] for r in rs.values()]):.1f}"
+                    if len(rs) == len(names) else "-")  # a reference row on some sets only
+            lines.append(f"| {c} | " + " | ".join(cells) + f" | {mean} |")
         lines.append("")
     lines += ["## Lowest training accuracy on the data sets", "",
               "| candidate | " + " | ".join(names) + " |", "| --- |" + " --- |" * len(names)]
     for c in s["candidates"]:
-        cells = [min(r["train_accuracy_min"] for r in report["rows"]
-                     if r["candidate"] == c and r["data"] == d) for d in names]
-        lines.append(f"| {c} | " + " | ".join(f"{100 * v:.0f}" for v in cells) + " |")
+        cells = [min((r["train_accuracy_min"] for r in report["rows"]
+                      if r["candidate"] == c and r["data"] == d), default=None) for d in names]
+        lines.append(f"| {c} | " + " | ".join("-" if v is None else f"{100 * v:.0f}"
+                                              for v in cells) + " |")
     guarded = [c for c in s["candidates"] if c not in REFERENCES]
     lines += ["", "## Stability: lowest training accuracy % over model seeds", "",
               f"`resonance_classes` (Dirichlet(0.3) class sizes), {s['model_seeds']} model "
@@ -214,9 +217,10 @@ def render_markdown(report: dict) -> str:
               "and predict on the raw windows.", "",
               "| candidate | " + " | ".join(names) + " |", "| --- |" + " --- |" * len(names)]
     for c in s["candidates"]:
-        cells = [np.mean([r["fit_predict_s_mean"] for r in report["rows"]
-                          if r["candidate"] == c and r["data"] == d]) for d in names]
-        lines.append(f"| {c} | " + " | ".join(f"{v:.3f}" for v in cells) + " |")
+        cells = [[r["fit_predict_s_mean"] for r in report["rows"]
+                  if r["candidate"] == c and r["data"] == d] for d in names]
+        lines.append(f"| {c} | " + " | ".join(f"{np.mean(v):.3f}" if v else "-"
+                                              for v in cells) + " |")
     lines += ["", "## Machine", "", *_common.machine_lines(report["machine"])]
     return "\n".join(lines) + "\n"
 
@@ -233,6 +237,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="only the candidates whose names contain one of these texts")
     p.add_argument("--data", nargs="+", default=None, metavar="NAME",
                    help="only these data sets (default all)")
+    p.add_argument("--reference-data", nargs="+", default=None, metavar="NAME",
+                   help="the reference rows (MiniRocket) only on these data sets (default all)")
     p.add_argument("--no-stability", action="store_true", help="skip the stability check")
     args = p.parse_args(argv)
     names = [c for c in CANDIDATES
@@ -253,6 +259,9 @@ def main(argv: list[str] | None = None) -> int:
             feats["raw"] = None
             for seed in args.split_seeds:
                 for c in names:
+                    if c in REFERENCES and args.reference_data is not None \
+                            and spec.name not in args.reference_data:
+                        continue
                     kind, est, *dilated = CANDIDATES[c]
                     est = make_model("minirocket") if est is None else clone(est)
                     r = _score(feats[kind], w.X, w.y, w.groups, est, seed, args.splits,
