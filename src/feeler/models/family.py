@@ -24,8 +24,8 @@ Chosen by the mean per-window accuracy, whole runs held out, over six data sets:
 synthetic whisker set (2 kHz, 0.5 s) and the 20-class stress set (the rod's ten surfaces at
 two drag speeds); 5 splits each of split seeds 11 and 12, which the reported comparison
 (``benchmarks/accuracy.py``, split seed 101) never uses (``benchmarks/family_candidates.py``,
-results in ``benchmarks/results/family_candidates.md``). Mean % over the six sets, seed 11 /
-seed 12:
+results in ``benchmarks/results/family_candidates.md``; the rows before the dilated block in
+its version of commit 568d4bc). Mean % over the six sets, seed 11 / seed 12:
 
 - the previous model (no L2 penalty, multiband features only): 86.5 / 89.3;
 - with the L2 penalty 0.1 on the trees' leaves: 86.3 / 89.2 (1.0: 86.5 / 88.9) — no change
@@ -35,12 +35,20 @@ seed 12:
   out) fitted its own training windows at 74 % at worst, on 20 classes at 92 %; with the
   penalty no member diverged and every configuration (2 to 50 classes, 1 to 16 channels, 170
   to 4000 samples) fits at 100 %;
-- with the multiscale block (this model): 88.5 / 90.6 — +3 to +4 points on the synthetic rod
+- with the multiscale block: 88.5 / 90.6 — +3 to +4 points on the synthetic rod
   at 1 s and on the 20-class set, +2 on the whisker set (100 %), BorealTC unchanged (its
   170-sample windows are below the block's 256);
 - the multiscale block with L2 1.0: 88.3 / 90.5; with the trees on the best 160 features and
   the logistic regression on the best 448: 88.5 / 90.7, at 1.3 to 1.5 times the cost on
   BorealTC.
+- with the dilated kernel block for windows of 256 samples or more (this model): 88.9 / 91.3
+  against 88.5 / 90.6 without it. The synthetic rod at 1 s 96.0 / 96.6 (without: 94.4 /
+  95.7; aeon's MiniRocket on the same splits 94.6 / 95.9), at 4 s 97.5 / 97.0 (97.5 / 96.0;
+  MiniRocket 95.0 / 95.5), the 20-class set 88.8 / 89.2 (87.6 / 85.4; MiniRocket 85.1 on seed
+  11); but the whisker set 99.3 / 98.3 (100 / 100; MiniRocket 99.0 / 99.0). On BorealTC's
+  170-sample windows the block costs 7 to 9 points (IMU 66.6 / 75.4 against 73.8 / 81.4),
+  hence its 256-sample threshold. Fewer kernels (8 x 4 x 3) or the first difference as a
+  second input gained less on the rod (explored on the rod alone, not in the record).
 
 Earlier selections (split seeds 1 and 2, on four sets; the same ``benchmarks/accuracy.py``
 now refuses those seeds too) chose the rest of the model: the trees choosing among 30 % of
