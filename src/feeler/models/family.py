@@ -3,7 +3,10 @@
 Derived channels (IMU magnitudes, wheel speed and load) → the ``multiband`` features of every
 channel (log-spaced log band powers, spectral shape, robust time statistics) and, for windows
 of 256 samples or more (kHz contact vibration), the ``multiscale`` ones (a frame-averaged
-Welch spectrum in 24 bands, its cepstrum, its fluctuation over frames) → the guarded soft vote
+Welch spectrum in 24 bands, its cepstrum, its fluctuation over frames) and the ``dilated``
+ones (:mod:`feeler.features.dilated`: MiniRocket's proportion of positive values of 8
+dilations x 8 random kernels x 3 bias quantiles fitted on the training windows, 192 per
+channel) → the guarded soft vote
 (mean of the class probabilities, :class:`~feeler.models.vote.GuardedVote`) of two
 classifiers with different biases:
 
@@ -21,8 +24,8 @@ Chosen by the mean per-window accuracy, whole runs held out, over six data sets:
 synthetic whisker set (2 kHz, 0.5 s) and the 20-class stress set (the rod's ten surfaces at
 two drag speeds); 5 splits each of split seeds 11 and 12, which the reported comparison
 (``benchmarks/accuracy.py``, split seed 101) never uses (``benchmarks/family_candidates.py``,
-results in ``benchmarks/results/family_candidates.md``). Mean % over the six sets, seed 11 /
-seed 12:
+results in ``benchmarks/results/family_candidates.md``; the rows before the dilated block in
+its version of commit 568d4bc). Mean % over the six sets, seed 11 / seed 12:
 
 - the previous model (no L2 penalty, multiband features only): 86.5 / 89.3;
 - with the L2 penalty 0.1 on the trees' leaves: 86.3 / 89.2 (1.0: 86.5 / 88.9) — no change
@@ -32,12 +35,20 @@ seed 12:
   out) fitted its own training windows at 74 % at worst, on 20 classes at 92 %; with the
   penalty no member diverged and every configuration (2 to 50 classes, 1 to 16 channels, 170
   to 4000 samples) fits at 100 %;
-- with the multiscale block (this model): 88.5 / 90.6 — +3 to +4 points on the synthetic rod
+- with the multiscale block: 88.5 / 90.6 — +3 to +4 points on the synthetic rod
   at 1 s and on the 20-class set, +2 on the whisker set (100 %), BorealTC unchanged (its
   170-sample windows are below the block's 256);
 - the multiscale block with L2 1.0: 88.3 / 90.5; with the trees on the best 160 features and
   the logistic regression on the best 448: 88.5 / 90.7, at 1.3 to 1.5 times the cost on
   BorealTC.
+- with the dilated kernel block for windows of 256 samples or more (this model): 88.9 / 91.3
+  against 88.5 / 90.6 without it. The synthetic rod at 1 s 96.0 / 96.6 (without: 94.4 /
+  95.7; aeon's MiniRocket on the same splits 94.6 / 95.9), at 4 s 97.5 / 97.0 (97.5 / 96.0;
+  MiniRocket 95.0 / 95.5), the 20-class set 88.8 / 89.2 (87.6 / 85.4; MiniRocket 85.1 on seed
+  11); but the whisker set 99.3 / 98.3 (100 / 100; MiniRocket 99.0 / 99.0). On BorealTC's
+  170-sample windows the block costs 7 to 9 points (IMU 66.6 / 75.4 against 73.8 / 81.4),
+  hence its 256-sample threshold. Fewer kernels (8 x 4 x 3) or the first difference as a
+  second input gained less on the rod (explored on the rod alone, not in the record).
 
 Earlier selections (split seeds 1 and 2, on four sets; the same ``benchmarks/accuracy.py``
 now refuses those seeds too) chose the rest of the model: the trees choosing among 30 % of
@@ -67,11 +78,18 @@ from sklearn.preprocessing import FunctionTransformer, StandardScaler
 from feeler._validation import check_int, check_real
 from feeler.errors import ParameterError
 from feeler.features import MultibandFeatures
+from feeler.features.dilated import DilatedKernelFeatures
+from feeler.features.multiscale import MIN_SAMPLES
+from feeler.features.stack import FeatureStack
 from feeler.models.classifiers import register_model
 from feeler.models.selection import TopFeatures
 from feeler.models.vote import GuardedVote
 
-__all__ = ["L2_REGULARIZATION", "SAFER", "feeler_model"]
+__all__ = ["DILATED", "L2_REGULARIZATION", "SAFER", "feeler_model"]
+
+#: The dilated kernel block's settings (:class:`~feeler.features.dilated.DilatedKernelFeatures`):
+#: per channel, 8 dilations x 8 of the 84 kernels x 3 bias quantiles, on the signal alone.
+DILATED = {"n_dilations": 8, "n_kernels": 8, "quantiles": (0.25, 0.5, 0.75), "diff": False}
 
 #: The trees' L2 penalty on leaf values (see ``l2_regularization``).
 L2_REGULARIZATION = 0.1
@@ -106,6 +124,7 @@ def feeler_model(
     tree_features: int = 80,
     linear_features: int = 224,
     multiscale: bool | str = "auto",
+    dilated: bool | str = "auto",
 ) -> Pipeline:
     """feeler's model: multiband features with derived channels → boosted trees.
 
@@ -120,7 +139,8 @@ def feeler_model(
     pca : None
         Refused: trees need no decorrelated inputs.
     random_state : int, optional
-        Seeds the trees' choice of features per split. With an int, two fits on the same
+        Seeds the trees' choice of features per split and the dilated block's kernels and
+        fitting windows. With an int, two fits on the same
         windows give the same model (``feeler evaluate --seed`` derives one per split). With
         ``None`` (scikit-learn's convention) each fit draws from numpy's global random state,
         so fits differ slightly from one call to the next.
@@ -142,11 +162,18 @@ def feeler_model(
         The multiscale block of :class:`~feeler.features.MultibandFeatures` (a
         frame-averaged spectrum, its cepstrum, its fluctuation over frames: 44 more features
         per channel); ``"auto"`` adds it for windows of 256 samples or more.
+    dilated : {"auto", True, False}
+        The dilated kernel block (:class:`~feeler.features.dilated.DilatedKernelFeatures`
+        with :data:`DILATED` settings, its kernels and bias quantiles drawn and fitted on the
+        training windows under ``random_state``): ``"auto"`` adds it for windows of 256
+        samples or more, ``True`` always, ``False`` never (the live worker then scores the
+        model through its compiled path, see :func:`feeler.runtime.compile_window_scorer`).
 
     Returns
     -------
     Pipeline
-        ``features`` (:class:`~feeler.features.MultibandFeatures`) → ``clf``, a
+        ``features`` (:class:`~feeler.features.MultibandFeatures`, or with the dilated block
+        a :class:`~feeler.features.stack.FeatureStack` of it and the block) → ``clf``, a
         :class:`~feeler.models.vote.GuardedVote` of ``trees`` (``select`` → ``boost``)
         and ``linear`` (``select`` → ``scale`` → ``float32`` → ``logistic``); takes windows
         ``(n_windows, n_channels, n_samples)``. A member that fits its training windows no
@@ -182,6 +209,11 @@ def feeler_model(
     clf = GuardedVote([("trees", trees), ("linear", linear)], safer=SAFER)
     if multiscale not in ("auto", True, False):
         raise ParameterError(f"multiscale must be 'auto', True or False, got {multiscale!r}")
+    if dilated not in ("auto", True, False):
+        raise ParameterError(f"dilated must be 'auto', True or False, got {dilated!r}")
     feats = MultibandFeatures(channels=None if channels is None else list(channels),
                               multiscale=multiscale)
+    if dilated is not False:
+        feats = FeatureStack(feats, DilatedKernelFeatures(**DILATED, random_state=random_state),
+                             min_samples=MIN_SAMPLES if dilated == "auto" else 0)
     return Pipeline([("features", feats), ("clf", clf)])
