@@ -33,7 +33,8 @@ def textures(rng, n_per_class=60, n_samples=400):
 
 
 def test_structure_and_refusals():
-    m = make_model("feeler", channels=("ax", "ay", "az"), random_state=2)
+    assert isinstance(make_model("feeler")[0], MultibandFeatures)  # no dilated block
+    m = feeler_model(channels=("ax", "ay", "az"), random_state=2, dilated="auto")
     stack, clf = m.named_steps["features"], m.named_steps["clf"]
     assert isinstance(stack, FeatureStack) and stack.min_samples == 256
     fx, kernels = stack.base, stack.extra
@@ -172,8 +173,8 @@ def test_a_member_that_stays_trivial_is_dropped_and_all_trivial_is_an_error():
 
 def test_the_dilated_block_joins_long_windows_only():
     X, y = many_textures(1, n_classes=3, n_windows=40)
-    long_ = feeler_model(random_state=0).fit(X, y)[0]
-    short = feeler_model(random_state=0).fit(X[..., :200], y)[0]
+    long_ = feeler_model(random_state=0, dilated="auto").fit(X, y)[0]
+    short = feeler_model(random_state=0, dilated="auto").fit(X[..., :200], y)[0]
     assert short.extra_ is None and short.transform(X[:2, :, :200]).shape[1] == short.n_base_
     n_dil = len(long_.extra_.dilations_)
     assert long_.n_extra_ == X.shape[1] * n_dil * DILATED["n_kernels"] * 3

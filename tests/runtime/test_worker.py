@@ -50,8 +50,7 @@ def test_the_feeler_scorer_is_its_log_proba(rng, n_classes, n_samples):
     X, y = two_textures(rng, n=30, w=n_samples)
     if n_classes == 3:  # softmax outputs; 200 samples: no multiscale block
         y = np.where(np.arange(len(y)) % 3 == 0, "tiles", y)
-    # without the dilated kernel block: the compiled path
-    model = feeler_model(channels=("wx", "wy"), random_state=0, dilated=False).fit(X, y)
+    model = make_model("feeler", channels=("wx", "wy"), random_state=0).fit(X, y)
     assert model[0].multiscale_ == (n_samples >= 256)
     score, kind = compile_window_scorer(model)
     assert kind == "feeler"
@@ -64,12 +63,12 @@ def test_the_feeler_scorer_is_its_log_proba(rng, n_classes, n_samples):
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12)
 
 
-def test_the_feeler_model_with_its_dilated_block_is_scored_through_sklearn(rng):
+def test_the_feeler_model_with_its_dilated_block_is_scored_compiled(rng):
     X, y = two_textures(rng, n=30, w=400)
-    model = make_model("feeler", channels=("wx", "wy"), random_state=0).fit(X, y)
+    model = feeler_model(channels=("wx", "wy"), random_state=0, dilated="auto").fit(X, y)
     assert model[0].extra_ is not None  # 400 samples: the block is in
     score, kind = compile_window_scorer(model)
-    assert kind == "sklearn"
+    assert kind == "feeler"
     got = np.array([score(x) for x in X[::5]])
     # one window at a time on both sides (the float32 product rounds by batch size)
     ref = np.log(np.maximum(np.concatenate([model.predict_proba(x[None]) for x in X[::5]]),

@@ -41,14 +41,19 @@ its version of commit 568d4bc). Mean % over the six sets, seed 11 / seed 12:
 - the multiscale block with L2 1.0: 88.3 / 90.5; with the trees on the best 160 features and
   the logistic regression on the best 448: 88.5 / 90.7, at 1.3 to 1.5 times the cost on
   BorealTC.
-- with the dilated kernel block for windows of 256 samples or more (this model): 88.9 / 91.3
+- with the dilated kernel block for windows of 256 samples or more (``dilated="auto"``, not
+  the default): 88.9 / 91.3
   against 88.5 / 90.6 without it. The synthetic rod at 1 s 96.0 / 96.6 (without: 94.4 /
   95.7; aeon's MiniRocket on the same splits 94.6 / 95.9), at 4 s 97.5 / 97.0 (97.5 / 96.0;
   MiniRocket 95.0 / 95.5), the 20-class set 88.8 / 89.2 (87.6 / 85.4; MiniRocket 85.1 on seed
   11); but the whisker set 99.3 / 98.3 (100 / 100; MiniRocket 99.0 / 99.0). On BorealTC's
   170-sample windows the block costs 7 to 9 points (IMU 66.6 / 75.4 against 73.8 / 81.4),
   hence its 256-sample threshold. Fewer kernels (8 x 4 x 3) or the first difference as a
-  second input gained less on the rod (explored on the rod alone, not in the record).
+  second input gained less on the rod (explored on the rod alone, not in the record). The
+  block stays off by default: it makes the whisker set trail MiniRocket (and its worst split,
+  95 against 98), it takes fit + predict from 1/9.9 to 1/3.9 of MiniRocket's on the whisker
+  set and from 1/10 to 1/6.7 on the 20-class set (the cost goal is a tenth), and it has not
+  been through the reported 25-split comparison. ``dilated="auto"`` turns it on.
 
 Earlier selections (split seeds 1 and 2, on four sets; the same ``benchmarks/accuracy.py``
 now refuses those seeds too) chose the rest of the model: the trees choosing among 30 % of
@@ -124,7 +129,7 @@ def feeler_model(
     tree_features: int = 80,
     linear_features: int = 224,
     multiscale: bool | str = "auto",
-    dilated: bool | str = "auto",
+    dilated: bool | str = False,
 ) -> Pipeline:
     """feeler's model: multiband features with derived channels → boosted trees.
 
@@ -162,12 +167,13 @@ def feeler_model(
         The multiscale block of :class:`~feeler.features.MultibandFeatures` (a
         frame-averaged spectrum, its cepstrum, its fluctuation over frames: 44 more features
         per channel); ``"auto"`` adds it for windows of 256 samples or more.
-    dilated : {"auto", True, False}
+    dilated : {False, "auto", True}, default=False
         The dilated kernel block (:class:`~feeler.features.dilated.DilatedKernelFeatures`
         with :data:`DILATED` settings, its kernels and bias quantiles drawn and fitted on the
         training windows under ``random_state``): ``"auto"`` adds it for windows of 256
-        samples or more, ``True`` always, ``False`` never (the live worker then scores the
-        model through its compiled path, see :func:`feeler.runtime.compile_window_scorer`).
+        samples or more, ``True`` always, ``False`` never. Off by default (its cost and the
+        whisker set, above). The live worker scores either through its compiled path
+        (:func:`feeler.runtime.compile_window_scorer`).
 
     Returns
     -------

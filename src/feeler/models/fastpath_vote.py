@@ -34,6 +34,7 @@ from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from feeler._numba import compiled
 from feeler.features import MultibandFeatures
+from feeler.features.stack import FeatureStack
 from feeler.models.selection import TopFeatures
 from feeler.models.vote import GuardedVote
 
@@ -157,7 +158,8 @@ def compile_vote_proba(estimator) -> Proba | None:
     if not (isinstance(estimator, Pipeline) and len(estimator.steps) == 2):
         return None
     fx, vote = estimator.steps[0][1], estimator.steps[1][1]
-    if not (isinstance(fx, MultibandFeatures) and isinstance(vote, GuardedVote)
+    base = fx.base if isinstance(fx, FeatureStack) else fx
+    if not (isinstance(base, MultibandFeatures) and isinstance(vote, GuardedVote)
             and hasattr(vote, "estimators_")):
         return None
     members = []
